@@ -1,0 +1,29 @@
+# Set-up and everyday commands. Each target creates its own virtual environment (.venv).
+PY ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: install run test test-slow clean
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install -q -e '.[test]'
+	touch $@
+
+install: $(STAMP)
+
+## the main job on the embedded default case
+run: $(STAMP)
+	$(BIN)/rfbi eigen --rpm 500:3000 --out results/eigen-rotor.parquet --campbell results/campbell-rotor.csv
+
+## the default (fast) test suite
+test: $(STAMP)
+	$(BIN)/python -m pytest -q -m "not slow"
+
+## every test, the slow studies included
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+clean:
+	rm -rf $(VENV) results .pytest_cache

@@ -1,0 +1,86 @@
+"""From a validated config to the physics objects (the one place that reads both)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .config import Config, n_nodes, resolve_node
+from .config.schema import FluidFilmSpec
+from .rotor import Disk, FluidFilmBearing, LinearBearing, Rotor, ShaftElement
+
+
+def build_rotor(cfg: Config) -> Rotor:
+    """The rotor FE model of ``cfg.machine`` (node references resolved).
+
+    Examples
+    --------
+    >>> r = build_rotor(Config())
+    >>> r.n_dof, r.disk_node, round(r.mass)
+    (60, 7, 6345)
+    """
+    m = cfg.machine
+    mat, sh = m.material, m.shaft
+    if sh.elements:
+        sections = [(s.length, s.outer_diameter, s.inner_diameter) for s in sh.elements]
+    else:
+        sections = [(sh.length / sh.n_elements, sh.outer_diameter, sh.inner_diameter)] * sh.n_elements
+    elements = tuple(
+        ShaftElement(l, d, di, mat.E, mat.rho, sh.ei_scale, sh.rotary_inertia) for l, d, di in sections
+    )
+    nodes = n_nodes(cfg)
+    disks = tuple(
+        Disk(resolve_node(d.node, nodes), d.mass, d.transverse_inertia, d.polar_inertia) for d in m.disks
+    )
+    bearings = []
+    for b in m.bearings:
+        node = resolve_node(b.node, nodes)
+        if isinstance(b, FluidFilmSpec):
+            bearings.append(FluidFilmBearing(node, b.viscosity, b.diameter, b.length, b.clearance, b.load))
+        else:
+            bearings.append(LinearBearing(node, b.kxx, b.kxy, b.kyx, b.kyy, b.cxx, b.cxy, b.cyx, b.cyy))
+    return Rotor(elements, disks, tuple(bearings), m.bearing_stiffness_scale, m.bearing_damping_scale)
+
+
+def speed_rad_s(rpm: float) -> float:
+    """rpm to rad/s."""
+    return float(rpm) * 2.0 * np.pi / 60.0
+
+
+def build_parts(cfg: Config) -> "Parts":
+    """Machine, building and isolators of ``cfg`` (MODEL.md sections 3, 4, 10).
+
+    Masses follow the paper's ratios to the machine's mass m_R: floors m_i, building mat
+    m_bs, machine mat m_bR. The storey stiffness gives the bare building the period T_s.
+
+    Examples
+    --------
+    >>> p = build_parts(Config())
+    >>> round(p.machine_mass), round(p.total_mass / p.machine_mass, 6)
+    (6345, 11.0)
+    """
+    from .building import Building
+    from .isolator import Isolator
+    from .system import Parts
+
+    m = cfg.machine
+    rotor = build_rotor(cfg) if m.type == "rotor" else None
+    if rotor is not None:
+        m_R = rotor.mass
+    else:
+        m_R = m.rigid_mass if m.rigid_mass is not None else build_rotor(cfg).mass
+    b, iso = cfg.building, cfg.isolators
+    building = Building.from_period(b.storeys, b.period, b.damping, b.floor_mass_ratio * m_R)
+    m_bR = iso.machine.mat_mass_ratio * m_R
+    m_bs = b.base_mass_ratio * m_R
+    M_t = m_R + m_bR + m_bs + float(building.floor_masses.sum())
+    floor = b.storeys if b.machine_floor is None else b.machine_floor
+    return Parts(
+        rotor=rotor,
+        machine_mass=m_R,
+        machine_mat_mass=m_bR,
+        building=building,
+        base_mass=m_bs,
+        machine_floor=floor,
+        machine_isolator=Isolator.from_period("machine", iso.machine.period, iso.machine.damping, iso.machine.mu, m_R + m_bR),
+        building_isolator=Isolator.from_period("building", iso.building.period, iso.building.damping, iso.building.mu, M_t),
+    )

@@ -1,0 +1,294 @@
+"""Eigen analysis: modes, whirl, Campbell data and the threshold speed (MODEL.md section 9).
+
+The quadratic problem ``(M lambda^2 + C lambda + K) x = 0`` is solved through the
+first-order form ``A = [[0, I], [-M^-1 K, -M^-1 C]]`` (paper Eq. 23). Per mode:
+natural frequency ``|lambda|`` (paper Eq. 24), damped (whirl) frequency ``Im lambda``,
+damping ratio ``-Re lambda / |lambda|``, and the whirl direction from the orbit of the
+reference node. The module knows nothing of rotors or buildings: it takes a function
+``omega -> (M, C, K)`` and the (ux, uy) index pairs of the rotor's nodes, so the rotor on
+a rigid base and every coupled configuration share it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.optimize import brentq
+
+MatricesFn = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+RPM_TO_RAD_S = 2.0 * np.pi / 60.0
+#: An eigenvalue whose imaginary part is below this [rad/s] is overdamped (no whirl).
+OVERDAMPED_TOL = 1e-6
+#: |whirl ratio| below this is reported as planar (neither forward nor backward).
+PLANAR_TOL = 1e-3
+
+
+@dataclass(frozen=True)
+class EigenModel:
+    """What the eigen analysis needs from a model.
+
+    Parameters
+    ----------
+    matrices : callable
+        ``omega [rad/s] -> (M, C, K)``, the linearised system at that spin speed.
+    orbit_dofs : sequence of (int, int)
+        For every rotor node, the indices of its ``ux`` and ``uy`` in the DOF vector.
+    reference_node : int or None
+        Position in ``orbit_dofs`` of the disk, whose orbit decides the whirl direction
+        when it moves; otherwise the node with the largest motion decides.
+    """
+
+    matrices: MatricesFn
+    orbit_dofs: Sequence[tuple[int, int]]
+    reference_node: int | None = None
+
+
+@dataclass
+class Modes:
+    """The modes at one speed, one row per mode (one of each conjugate pair), sorted by
+    natural frequency."""
+
+    eigenvalues: np.ndarray
+    natural_frequency_rad_s: np.ndarray
+    damped_frequency_rad_s: np.ndarray
+    damping_ratio: np.ndarray
+    whirl_ratio: np.ndarray
+    whirl: list[str]
+
+    @property
+    def max_real(self) -> float:
+        return float(self.eigenvalues.real.max())
+
+
+def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """First-order state matrix ``[[0, I], [-M^-1 K, -M^-1 C]]`` (paper Eq. 23)."""
+    n = M.shape[0]
+    lu = sla.lu_factor(M)
+    rhs = sla.lu_solve(lu, np.hstack([K, C]))
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -rhs[:, :n]
+    A[n:, n:] = -rhs[:, n:]
+    return A
+
+
+def max_real_part(model: EigenModel, omega: float) -> float:
+    """Largest real part of the eigenvalues at ``omega`` [rad/s] (no eigenvectors)."""
+    return float(sla.eigvals(state_matrix(*model.matrices(omega)), check_finite=False).real.max())
+
+
+def _ranked_eigenvalues(model: EigenModel, omega: float) -> np.ndarray:
+    """Eigenvalues (one per conjugate pair) sorted by natural frequency, as in :func:`modes_at`."""
+    lam = sla.eigvals(state_matrix(*model.matrices(omega)), check_finite=False)
+    lam = lam[lam.imag > -OVERDAMPED_TOL]
+    return lam[np.argsort(np.abs(lam), kind="stable")]
+
+
+def whirl_ratio(ux: np.ndarray, uy: np.ndarray) -> np.ndarray:
+    """Whirl of the orbit ``x = Re(ux e^{i w t}), y = Re(uy e^{i w t})``, w > 0.
+
+    Returns ``(|f|^2 - |b|^2) / (|f|^2 + |b|^2)`` with the forward and backward circular
+    components ``f = (ux + i uy)/2``, ``b = (ux - i uy)/2``: +1 is a circular orbit turning
+    from +x toward +y (the direction of spin), -1 the reverse, 0 a straight line.
+
+    Examples
+    --------
+    >>> float(whirl_ratio(np.array([1.0]), np.array([-1j]))[0])   # x = cos, y = sin
+    1.0
+    """
+    f = np.abs(ux + 1j * uy) ** 2
+    b = np.abs(ux - 1j * uy) ** 2
+    total = f + b
+    return np.where(total > 0, (f - b) / np.where(total > 0, total, 1.0), 0.0)
+
+
+def modes_at(model: EigenModel, omega: float, n_modes: int | None = None) -> Modes:
+    """Eigenvalues, frequencies, damping ratios and whirl at one speed."""
+    A = state_matrix(*model.matrices(omega))
+    lam, vec = sla.eig(A, check_finite=False)
+    keep = lam.imag > -OVERDAMPED_TOL  # one of each conjugate pair, and the real ones
+    # a real eigenvalue appears once; drop exact duplicates of conjugates with |Im| < tol
+    lam, vec = lam[keep], vec[:, keep]
+    wn = np.abs(lam)
+    order = np.argsort(wn, kind="stable")
+    if n_modes is not None:
+        order = order[:n_modes]
+    lam, vec, wn = lam[order], vec[:, order], wn[order]
+    wd = np.clip(lam.imag, 0.0, None)
+    zeta = np.where(wn > 0, -lam.real / np.where(wn > 0, wn, 1.0), 1.0)
+    ratio = _whirl_of(model, vec)
+    labels = []
+    for w, r in zip(wd, ratio):
+        if w < OVERDAMPED_TOL:
+            labels.append("overdamped")
+        elif abs(r) < PLANAR_TOL:
+            labels.append("planar")
+        else:
+            labels.append("forward" if r > 0 else "backward")
+    return Modes(lam, wn, wd, zeta, ratio, labels)
+
+
+def _whirl_of(model: EigenModel, vec: np.ndarray) -> np.ndarray:
+    if not model.orbit_dofs:
+        return np.zeros(vec.shape[1])
+    idx = np.asarray(model.orbit_dofs)
+    ux, uy = vec[idx[:, 0], :], vec[idx[:, 1], :]  # (nodes, modes)
+    amp = np.abs(ux) ** 2 + np.abs(uy) ** 2
+    pick = np.argmax(amp, axis=0)
+    if model.reference_node is not None:
+        ref = model.reference_node
+        use_ref = amp[ref] >= 1e-2 * amp.max(axis=0)
+        pick = np.where(use_ref, ref, pick)
+    cols = np.arange(vec.shape[1])
+    return whirl_ratio(ux[pick, cols], uy[pick, cols])
+
+
+@dataclass
+class ThresholdSpeed:
+    """Where the largest real part first crosses zero."""
+
+    rpm: float | None
+    status: str  # "found", "stable" (over the whole range) or "unstable" (at the lowest speed)
+
+    def summary(self, rpm_min: float, rpm_max: float) -> str:
+        if self.status == "found":
+            return f"threshold speed of instability: {self.rpm:.0f} rpm"
+        if self.status == "stable":
+            return f"stable over {rpm_min:g}-{rpm_max:g} rpm: no threshold speed in this range"
+        return f"already unstable at {rpm_min:g} rpm: the threshold speed lies below the range"
+
+
+def threshold_speed(model: EigenModel, rpm: np.ndarray, max_real: np.ndarray, xtol: float = 0.5) -> ThresholdSpeed:
+    """Locate the first zero crossing of the largest real part by root finding.
+
+    The grid brackets the first sign change; Brent's method then refines it to ``xtol``
+    rpm (0.5 rpm: the speed is known to 1 rpm).
+    """
+    if max_real[0] >= 0.0:
+        return ThresholdSpeed(None, "unstable")
+    above = np.nonzero(max_real >= 0.0)[0]
+    if above.size == 0:
+        return ThresholdSpeed(None, "stable")
+    j = int(above[0])
+    root = brentq(
+        lambda r: max_real_part(model, r * RPM_TO_RAD_S), float(rpm[j - 1]), float(rpm[j]), xtol=xtol
+    )
+    return ThresholdSpeed(float(root), "found")
+
+
+@dataclass
+class CriticalSpeed:
+    """A speed where a mode's whirl frequency equals the running speed (the 1X line)."""
+
+    rpm: float
+    mode: int
+    frequency_hz: float
+    whirl: str
+
+
+@dataclass
+class EigenResult:
+    """Everything ``rfbi eigen`` reports over a speed range."""
+
+    rpm: np.ndarray
+    modes: list[Modes]
+    max_real: np.ndarray
+    threshold: ThresholdSpeed
+    critical_speeds: list[CriticalSpeed] = field(default_factory=list)
+
+    def rows(self) -> dict[str, np.ndarray]:
+        """The mode table as columns (one row per speed and mode); see the README."""
+        cols: dict[str, list] = {k: [] for k in (
+            "rpm", "mode", "natural_frequency_hz", "natural_frequency_rad_s", "damped_frequency_hz",
+            "damping_ratio", "real_part", "imag_part", "whirl", "whirl_ratio", "max_real_part",
+            "one_x_hz",
+        )}
+        for r, m, mr in zip(self.rpm, self.modes, self.max_real):
+            n = len(m.eigenvalues)
+            cols["rpm"].extend([r] * n)
+            cols["mode"].extend(range(1, n + 1))
+            cols["natural_frequency_hz"].extend(m.natural_frequency_rad_s / (2 * np.pi))
+            cols["natural_frequency_rad_s"].extend(m.natural_frequency_rad_s)
+            cols["damped_frequency_hz"].extend(m.damped_frequency_rad_s / (2 * np.pi))
+            cols["damping_ratio"].extend(m.damping_ratio)
+            cols["real_part"].extend(m.eigenvalues.real)
+            cols["imag_part"].extend(m.eigenvalues.imag)
+            cols["whirl"].extend(m.whirl)
+            cols["whirl_ratio"].extend(m.whirl_ratio)
+            cols["max_real_part"].extend([mr] * n)
+            cols["one_x_hz"].extend([r / 60.0] * n)
+        return {k: np.asarray(v) for k, v in cols.items()}
+
+
+def critical_speeds(model: EigenModel, rpm: np.ndarray, modes: list[Modes], n_modes: int | None) -> list[CriticalSpeed]:
+    """Crossings of each mode's whirl frequency with the 1X line, refined by root finding.
+
+    Modes are followed by their rank in natural frequency; where a bracket fails to hold
+    under refinement (two modes swap rank), the grid's linear interpolation is used.
+    """
+    out: list[CriticalSpeed] = []
+    n = min(len(m.eigenvalues) for m in modes)
+    for k in range(n):
+        f = np.array([m.damped_frequency_rad_s[k] for m in modes]) / (2 * np.pi)
+        g = f - rpm / 60.0
+        for j in np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)[0]:
+            if f[j] <= 0 or f[j + 1] <= 0:
+                continue
+
+            def gap(r: float, k: int = k) -> float:
+                return _ranked_eigenvalues(model, r * RPM_TO_RAD_S)[k].imag / (2 * np.pi) - r / 60.0
+
+            a, b = float(rpm[j]), float(rpm[j + 1])
+            try:
+                root = brentq(gap, a, b, xtol=0.5) if gap(a) * gap(b) < 0 else None
+            except ValueError:
+                root = None
+            if root is None:
+                root = a + (b - a) * g[j] / (g[j] - g[j + 1])
+            m = modes_at(model, root * RPM_TO_RAD_S, n_modes)
+            out.append(CriticalSpeed(float(root), k + 1, float(root / 60.0), m.whirl[k]))
+    return sorted(out, key=lambda c: c.rpm)
+
+
+def analyse(model: EigenModel, rpm: Sequence[float], n_modes: int | None = None) -> EigenResult:
+    """Modes at every speed, the threshold speed, and the critical speeds.
+
+    Parameters
+    ----------
+    model : EigenModel
+    rpm : sequence of float
+        Speeds [rpm], increasing, all > 0.
+    n_modes : int, optional
+        Keep the lowest ``n_modes`` modes per speed (all when None).
+
+    Examples
+    --------
+    A single-disk Jeffcott-like rotor on two stiff linear bearings:
+
+    >>> from rfbi_cli.rotor import Rotor, ShaftElement, Disk, LinearBearing
+    >>> els = tuple(ShaftElement(0.25, 0.05, 0.0, 2.1e11, 7800.0) for _ in range(4))
+    >>> bs = (LinearBearing(0, kxx=1e9, kyy=1e9, cxx=1e3, cyy=1e3),
+    ...       LinearBearing(4, kxx=1e9, kyy=1e9, cxx=1e3, cyy=1e3))
+    >>> rotor = Rotor(els, (Disk(2, 20.0, 0.1, 0.2),), bs)
+    >>> res = analyse(rotor_model(rotor), [1000.0, 2000.0], n_modes=4)
+    >>> res.threshold.status
+    'stable'
+    """
+    rpm = np.asarray(rpm, dtype=float)
+    modes = [modes_at(model, r * RPM_TO_RAD_S, n_modes) for r in rpm]
+    max_real = np.array([m.max_real for m in modes])
+    thr = threshold_speed(model, rpm, max_real)
+    crit = critical_speeds(model, rpm, modes, n_modes) if len(rpm) > 1 else []
+    return EigenResult(rpm, modes, max_real, thr, crit)
+
+
+def rotor_model(rotor) -> EigenModel:  # noqa: ANN001 - avoid importing rotor here
+    """The rotor on a rigid base (configuration ``rotor``) as an :class:`EigenModel`."""
+    from .rotor import UX, UY, dof
+
+    orbit = [(dof(i, UX), dof(i, UY)) for i in range(rotor.n_nodes)]
+    return EigenModel(rotor.matrices, orbit, rotor.disk_node)

@@ -1,0 +1,375 @@
+"""The coupled machine-building-isolator equations (MODEL.md section 5).
+
+Relative coordinates ``z = [s_s, u_1..u_p, s_R, q]``: the building mat's slip on the
+ground, the floors relative to the mat, the machine mat's slip on floor N, the rotor
+relative to its mat. Absolute velocities are ``T z' + b_x x_g' + b_y y_g'`` (bodies
+ordered mat, floors, machine mat, rotor DOFs), so the kinetic energy gives
+
+    M_z = T^T M_abs T,   P_x = T^T M_abs b_x,   P_y = T^T M_abs b_y,
+
+and Lagrange's equations are ``M_z z'' + C_z z' + K_z z = -P_x x_g'' - P_y y_g'' - sum_j e_j F_j``
+with the friction terms F_j of the isolators (see :mod:`rfbi_cli.isolator`). The normal
+forces carry the rotor's vertical inertia: ``N_j = m_j (g + y_g'') + n^T z''`` with
+``n^T z'' = r_y^T M^R q''``.
+
+Every configuration is the same system: an isolator that the configuration does not
+have is *locked*, its DOF removed for good; an isolator that sticks has its DOF removed
+for the phase. A *phase* is the tuple of the active isolators' states.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import scipy.linalg as sla
+
+from .building import Building
+from .isolator import FREE, SLIP_NEG, SLIP_POS, STICK, Isolator
+from .rotor import UX, UY, Rotor, dof
+
+G = 9.81
+
+#: Configuration id -> (machine on its own RFBI, building on an RFBI) (MODEL.md section 1).
+CONFIGURATIONS: dict[str, tuple[bool, bool]] = {
+    "fixed": (False, False),
+    "rotor-structure-rfbi": (False, True),
+    "rotor-rfbi-structure": (True, False),
+    "rotor-rfbi-structure-rfbi": (True, True),
+}
+
+
+@dataclass(frozen=True)
+class Parts:
+    """The physical parts of a case, independent of the configuration and the speed.
+
+    ``rotor`` is None for a rigid machine, whose mass ``machine_mass`` then moves with its mat.
+    """
+
+    rotor: Rotor | None
+    machine_mass: float
+    machine_mat_mass: float
+    building: Building
+    base_mass: float
+    machine_floor: int  # 0 = the building mat, 1..p = a floor
+    machine_isolator: Isolator
+    building_isolator: Isolator
+
+    @property
+    def total_mass(self) -> float:
+        """M_t = m_R + m_bR + m_bs + sum m_i."""
+        return self.machine_mass + self.machine_mat_mass + self.base_mass + float(self.building.floor_masses.sum())
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Indices of the coordinates in z."""
+
+    storeys: int
+    n_q: int
+
+    @property
+    def s_s(self) -> int:
+        return 0
+
+    @property
+    def floors(self) -> np.ndarray:
+        return np.arange(1, 1 + self.storeys)
+
+    @property
+    def s_R(self) -> int:
+        return 1 + self.storeys
+
+    @property
+    def q(self) -> np.ndarray:
+        return np.arange(2 + self.storeys, 2 + self.storeys + self.n_q)
+
+    @property
+    def n(self) -> int:
+        return 2 + self.storeys + self.n_q
+
+
+@dataclass
+class Output:
+    """A response quantity linear in ``(z, z', z'', u)``, ``u = [x_g'', y_g'', 1]``."""
+
+    name: str
+    z: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    u: np.ndarray
+
+
+@dataclass
+class CoupledSystem:
+    """The coupled equations of one case at one spin speed, in full coordinates."""
+
+    parts: Parts
+    configuration: str
+    omega: float
+    layout: Layout
+    T: np.ndarray
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    Px: np.ndarray
+    Py: np.ndarray
+    normal: np.ndarray  # n: N_j = m_j (g + y_g'') + n . z''
+    isolator_dofs: tuple[int, ...]  # DOF of each active isolator, in the order of `isolators`
+    isolators: tuple[Isolator, ...]
+    locked: tuple[int, ...]
+    _phase_cache: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def n(self) -> int:
+        return self.layout.n
+
+    # ------------------------------------------------------------------ outputs
+    def abs_acc_row(self, body: int) -> tuple[np.ndarray, np.ndarray]:
+        """(z'' coefficients, u coefficients) of the absolute x-acceleration of a body row."""
+        bx = self.b_x
+        return self.T[body].copy(), np.array([bx[body], 0.0, 0.0])
+
+    @cached_property
+    def b_x(self) -> np.ndarray:
+        lay = self.layout
+        b = np.ones(lay.n)
+        if self.parts.rotor is not None:
+            b[lay.q] = self.parts.rotor.r_x
+        return b
+
+    @cached_property
+    def outputs(self) -> list[Output]:
+        """Every reported channel (see :mod:`rfbi_cli.peaks` for the names)."""
+        lay, p = self.layout, self.parts
+        n = lay.n
+        zero = np.zeros(n)
+        out: list[Output] = []
+
+        def add(name: str, z=None, v=None, a=None, u=None) -> None:
+            out.append(Output(name, zero.copy() if z is None else z, zero.copy() if v is None else v,
+                              zero.copy() if a is None else a, np.zeros(3) if u is None else u))
+
+        # disk: the heaviest disk's ux DOF, or the machine mat for a rigid machine
+        body = lay.q[dof(p.rotor.disk_node, UX)] if (p.rotor is not None and p.rotor.disk_node is not None) else lay.s_R
+        a_row, u_row = self.abs_acc_row(body)
+        add("disk_acc", a=a_row, u=u_row)
+        add("machine_floor_acc", *((None, None) + self.abs_acc_row(self.floor_body(p.machine_floor))))
+        add("machine_mat_acc", *((None, None) + self.abs_acc_row(lay.s_R)))
+        for i in range(1, lay.storeys + 1):
+            add(f"floor_{i}_acc", *((None, None) + self.abs_acc_row(self.floor_body(i))))
+        for name, j in (("slip_building", lay.s_s), ("slip_machine", lay.s_R)):
+            e = zero.copy()
+            e[j] = 1.0
+            add(name, z=e)
+            add(name + "_vel", v=e.copy())
+        for i in range(1, lay.storeys + 1):
+            e = zero.copy()
+            e[lay.floors[i - 1]] = 1.0
+            if i > 1:
+                e[lay.floors[i - 2]] = -1.0
+            add(f"drift_{i}", z=e)
+        if p.rotor is not None:
+            for k, b in enumerate(p.rotor.bearings):
+                for comp, c in (("x", UX), ("y", UY)):
+                    e = zero.copy()
+                    e[lay.q[dof(b.node, c)]] = 1.0
+                    add(f"journal_{k}_{comp}", z=e)
+        for j, iso in zip(self.isolator_dofs, self.isolators):
+            add(f"normal_{iso.name}", a=self.normal.copy(), u=np.array([0.0, iso.carried_mass, iso.carried_mass * G]))
+            e = zero.copy()
+            e[j] = -iso.stiffness
+            add(f"stick_force_{iso.name}", z=e, a=-self.M[j].copy(), u=np.array([-self.Px[j], -self.Py[j], 0.0]))
+        return out
+
+    def floor_body(self, floor: int) -> int:
+        """Body row of floor ``floor`` (0 = the building mat)."""
+        return self.layout.s_s if floor == 0 else int(self.layout.floors[floor - 1])
+
+    def output_index(self, name: str) -> int:
+        return [o.name for o in self.outputs].index(name)
+
+    # ------------------------------------------------------------------ phases
+    def free_dofs(self, phases: Sequence[int]) -> np.ndarray:
+        """DOFs that move in a phase: all but the locked and the sticking isolators."""
+        drop = set(self.locked)
+        for j, ph in zip(self.isolator_dofs, phases):
+            if ph == STICK:
+                drop.add(j)
+        return np.array([i for i in range(self.n) if i not in drop], dtype=int)
+
+    def phase(self, phases: Sequence[int]) -> "Phase":
+        """The linear time-invariant system of one phase (cached)."""
+        key = tuple(int(p) for p in phases)
+        if key not in self._phase_cache:
+            self._phase_cache[key] = Phase.build(self, key)
+        return self._phase_cache[key]
+
+
+@dataclass
+class Phase:
+    """One phase: ``M_P z_f'' + C_f z_f' + K_f z_f = B_u u`` on the free DOFs.
+
+    In the first-order form ``x = [z_f, z_f']``: ``x' = A x + B u``, and ``z_f'' = Ax x + Au u``.
+    """
+
+    phases: tuple[int, ...]
+    free: np.ndarray
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    Bu: np.ndarray
+    Ax: np.ndarray
+    Au: np.ndarray
+
+    @classmethod
+    def build(cls, sys: CoupledSystem, phases: tuple[int, ...]) -> "Phase":
+        f = sys.free_dofs(phases)
+        M = sys.M[np.ix_(f, f)].copy()
+        C = sys.C[np.ix_(f, f)]
+        K = sys.K[np.ix_(f, f)]
+        Bu = np.column_stack([-sys.Px[f], -sys.Py[f], np.zeros(len(f))])
+        pos = {d: i for i, d in enumerate(f)}
+        for j, ph, iso in zip(sys.isolator_dofs, phases, sys.isolators):
+            if ph in (SLIP_POS, SLIP_NEG) and not iso.frictionless:
+                r = pos[j]
+                ms = iso.mu * ph
+                M[r, :] += ms * sys.normal[f]
+                Bu[r, 1] -= ms * iso.carried_mass
+                Bu[r, 2] -= ms * iso.carried_mass * G
+        lu = sla.lu_factor(M)
+        n = len(f)
+        Ax = -sla.lu_solve(lu, np.hstack([K, C]))
+        Au = sla.lu_solve(lu, Bu)
+        return cls(phases, f, M, C, K, Bu, Ax, Au)
+
+    @property
+    def n(self) -> int:
+        return len(self.free)
+
+    @cached_property
+    def A(self) -> np.ndarray:
+        n = self.n
+        A = np.zeros((2 * n, 2 * n))
+        A[:n, n:] = np.eye(n)
+        A[n:, :] = self.Ax
+        return A
+
+    @cached_property
+    def B(self) -> np.ndarray:
+        return np.vstack([np.zeros((self.n, 3)), self.Au])
+
+    def output_maps(self, sys: CoupledSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(Cx, Du, Cs): ``y = Cx x + Du u + Cs z_stuck`` for every output of ``sys``."""
+        f, n = self.free, self.n
+        outs = sys.outputs
+        Z = np.array([o.z for o in outs])
+        V = np.array([o.v for o in outs])
+        Aa = np.array([o.a for o in outs])
+        U = np.array([o.u for o in outs])
+        Cx = np.hstack([Z[:, f], V[:, f]]) + Aa[:, f] @ self.Ax
+        Du = U + Aa[:, f] @ self.Au
+        stuck = [j for j, ph in zip(sys.isolator_dofs, self.phases) if ph == STICK]
+        Cs = Z[:, stuck] if stuck else np.zeros((len(outs), 0))
+        return Cx, Du, Cs
+
+
+def assemble(parts: Parts, configuration: str, omega: float) -> CoupledSystem:
+    """The coupled system of ``configuration`` at spin speed ``omega`` [rad/s]."""
+    if configuration not in CONFIGURATIONS:
+        raise ValueError(f"unknown configuration {configuration!r}")
+    machine_iso, building_iso = CONFIGURATIONS[configuration]
+    rotor = parts.rotor
+    n_q = rotor.n_dof if rotor is not None else 0
+    p = parts.building.storeys
+    lay = Layout(p, n_q)
+    n = lay.n
+    N = parts.machine_floor
+
+    T = np.eye(n)  # row: a body's absolute x-velocity; column: a coordinate
+    T[lay.floors, lay.s_s] = 1.0  # floors ride on the building mat
+    T[lay.s_R, lay.s_s] = 1.0  # the machine mat rides on the building mat ...
+    if N >= 1:
+        T[lay.s_R, lay.floors[N - 1]] = 1.0  # ... and on floor N
+    b_x = np.ones(n)
+    b_y = np.zeros(n)
+    m_abs = np.zeros((n, n))
+    m_abs[lay.s_s, lay.s_s] = parts.base_mass
+    for i in range(p):
+        m_abs[lay.floors[i], lay.floors[i]] = parts.building.floor_masses[i]
+    if rotor is None:
+        m_abs[lay.s_R, lay.s_R] = parts.machine_mat_mass + parts.machine_mass
+    else:
+        m_abs[lay.s_R, lay.s_R] = parts.machine_mat_mass
+        q = lay.q
+        rx = rotor.r_x
+        T[q, lay.s_s] = rx
+        T[q, lay.s_R] = rx
+        if N >= 1:
+            T[q, lay.floors[N - 1]] = rx
+        b_x[q] = rx
+        b_y[q] = rotor.r_y
+        m_abs[np.ix_(q, q)] = rotor.mass_matrix
+    M = T.T @ m_abs @ T
+    Px = T.T @ m_abs @ b_x
+    Py = T.T @ m_abs @ b_y
+
+    K = np.zeros((n, n))
+    C = np.zeros((n, n))
+    iso_m, iso_b = parts.machine_isolator, parts.building_isolator
+    K[lay.s_s, lay.s_s], C[lay.s_s, lay.s_s] = iso_b.stiffness, iso_b.damping
+    K[lay.s_R, lay.s_R], C[lay.s_R, lay.s_R] = iso_m.stiffness, iso_m.damping
+    if p:
+        fl = np.ix_(lay.floors, lay.floors)
+        K[fl] = parts.building.stiffness_matrix
+        C[fl] = parts.building.damping_matrix
+    normal = np.zeros(n)
+    if rotor is not None:
+        _, CR, KR = rotor.matrices(omega)
+        qq = np.ix_(lay.q, lay.q)
+        K[qq] = KR
+        C[qq] = CR
+        normal[lay.q] = rotor.r_y @ rotor.mass_matrix
+
+    dofs, isos, locked = [], [], []
+    for active, j, iso in ((building_iso, lay.s_s, iso_b), (machine_iso, lay.s_R, iso_m)):
+        if active:
+            dofs.append(j)
+            isos.append(iso)
+        else:
+            locked.append(j)
+    return CoupledSystem(parts, configuration, omega, lay, T, M, C, K, Px, Py, normal,
+                         tuple(dofs), tuple(isos), tuple(locked))
+
+
+def linearised_phase(sys: CoupledSystem) -> tuple[int, ...]:
+    """The paper's eigen linearisation: every isolator sliding with sgn = +1 (free if mu = 0)."""
+    return tuple(FREE if iso.frictionless else SLIP_POS for iso in sys.isolators)
+
+
+def eigen_model(parts: Parts, configuration: str):  # -> EigenModel
+    """The linearised coupled system of MODEL.md section 9 as an :class:`~rfbi_cli.eigen.EigenModel`.
+
+    Sticking isolators do not exist here: a configuration's isolators slide with
+    sgn = +1, their friction's dependence on the rotor's vertical accelerations kept in
+    the (non-symmetric) mass matrix; the constant part of friction is a load, not a
+    stiffness, and drops out.
+    """
+    from .eigen import EigenModel
+
+    if parts.rotor is None:
+        raise ValueError("eigen analysis needs the rotor model")
+    probe = assemble(parts, configuration, 1.0)
+    ph = probe.phase(linearised_phase(probe))
+    pos = {d: i for i, d in enumerate(ph.free)}
+    q = probe.layout.q
+    orbit = [(pos[q[dof(i, UX)]], pos[q[dof(i, UY)]]) for i in range(parts.rotor.n_nodes)]
+
+    def matrices(omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        sys = assemble(parts, configuration, omega)
+        p = Phase.build(sys, linearised_phase(sys))
+        return p.M, p.C, p.K
+
+    return EigenModel(matrices, orbit, parts.rotor.disk_node)

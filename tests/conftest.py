@@ -1,0 +1,35 @@
+"""Shared helpers for the tests."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_cli(*args: str, cwd: Path | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
+    """Run ``rfbi ARGS`` in a fresh interpreter (exit codes and stderr as a user sees them)."""
+    return subprocess.run(
+        [sys.executable, "-m", "rfbi_cli", *args],
+        capture_output=True, text=True, cwd=cwd or ROOT, timeout=timeout,
+    )
+
+
+@pytest.fixture
+def cli():
+    return run_cli
+
+
+def assert_input_error(proc: subprocess.CompletedProcess, *needles: str) -> str:
+    """Exit code 2, one line on stderr naming every needle, no traceback."""
+    assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr)
+    err = proc.stderr.strip()
+    assert "Traceback" not in err, err
+    assert len(err.splitlines()) == 1, err
+    for n in needles:
+        assert n in err, (n, err)
+    return err

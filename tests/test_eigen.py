@@ -1,0 +1,112 @@
+"""Eigen analysis of the default machine on a rigid base, and `rfbi eigen`."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from rfbi_cli import eigen
+from rfbi_cli.build import build_rotor
+from rfbi_cli.config import load_config
+from rfbi_cli.eigen_run import run_eigen
+from rfbi_cli.tables import read_metadata
+
+from .conftest import ROOT, assert_input_error
+
+
+@pytest.fixture(scope="module")
+def default_model():
+    return eigen.rotor_model(build_rotor(load_config()))
+
+
+def test_default_machine_stable_at_880_rpm(default_model):
+    m = eigen.modes_at(default_model, 880 * eigen.RPM_TO_RAD_S)
+    assert m.max_real < 0
+    assert np.all(m.damping_ratio > 0)
+
+
+def test_default_machine_threshold_near_2440_rpm(default_model):
+    res = eigen.analyse(default_model, np.arange(500, 3001, 50.0))
+    assert res.threshold.status == "found"
+    assert res.threshold.rpm == pytest.approx(2440, rel=0.02)
+    # root finding, not the grid: the largest real part vanishes there to within 1 rpm
+    lo = eigen.max_real_part(default_model, (res.threshold.rpm - 1) * eigen.RPM_TO_RAD_S)
+    hi = eigen.max_real_part(default_model, (res.threshold.rpm + 1) * eigen.RPM_TO_RAD_S)
+    assert lo < 0 < hi
+
+
+def test_threshold_status_stable_and_unstable(default_model):
+    assert eigen.analyse(default_model, [600.0, 900.0, 1200.0]).threshold.status == "stable"
+    assert eigen.analyse(default_model, [2600.0, 2800.0]).threshold.status == "unstable"
+
+
+def test_whirl_ratio_of_circular_and_linear_orbits():
+    assert eigen.whirl_ratio(np.array([1.0]), np.array([-1j]))[0] == pytest.approx(1.0)
+    assert eigen.whirl_ratio(np.array([1.0]), np.array([1j]))[0] == pytest.approx(-1.0)
+    assert eigen.whirl_ratio(np.array([1.0]), np.array([0.5]))[0] == pytest.approx(0.0)
+
+
+def test_critical_speeds_lie_on_the_1x_line(default_model):
+    res = eigen.analyse(default_model, np.arange(500, 3001, 50.0))
+    assert res.critical_speeds
+    for c in res.critical_speeds:
+        m = eigen.modes_at(default_model, c.rpm * eigen.RPM_TO_RAD_S)
+        f = m.damped_frequency_rad_s[c.mode - 1] / (2 * np.pi)
+        assert f == pytest.approx(c.rpm / 60, abs=0.02)
+
+
+def test_campbell_table_shape():
+    cfg = load_config()
+    rep = run_eigen(cfg, np.array([800.0, 1000.0, 1200.0]), n_modes=4)
+    camp = rep.campbell_frame()
+    assert list(camp["rpm"]) == [800.0, 1000.0, 1200.0]
+    assert np.allclose(camp["one_x_hz"], camp["rpm"] / 60)
+    assert {f"mode_{k}_hz" for k in range(1, 5)} <= set(camp.columns)
+    assert np.all(camp["mode_1_hz"] > 0)
+
+
+EIGEN_COLUMNS = [
+    "configuration", "rpm", "mode", "natural_frequency_hz", "natural_frequency_rad_s",
+    "damped_frequency_hz", "damping_ratio", "real_part", "imag_part", "whirl", "whirl_ratio",
+    "max_real_part", "one_x_hz",
+]
+
+
+def test_cli_eigen_writes_parquet_with_documented_columns(cli, tmp_path):
+    out = tmp_path / "modes.parquet"
+    proc = cli("eigen", "--rpm", "500:3000", "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    assert "threshold speed of instability: 24" in proc.stdout
+    frame = pd.read_parquet(out)
+    assert list(frame.columns) == EIGEN_COLUMNS
+    assert frame["rpm"].nunique() == 51 and frame["rpm"].min() == 500 and frame["rpm"].max() == 3000
+    assert set(frame["whirl"]) <= {"forward", "backward", "planar", "overdamped"}
+    meta = read_metadata(out)
+    assert meta["threshold_speed_rpm"] == pytest.approx(2440, rel=0.02)
+    assert meta["threshold_status"] == "found"
+    readme = (ROOT / "README.md").read_text()
+    for col in EIGEN_COLUMNS:
+        assert f"`{col}`" in readme, f"column {col} is not documented in the README"
+
+
+def test_cli_eigen_csv_and_list(cli, tmp_path):
+    out = tmp_path / "modes.csv"
+    proc = cli("eigen", "--rpm", "880,1200,2300", "--out", str(out), "--modes", "5", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    frame = pd.read_csv(out)
+    assert sorted(frame["rpm"].unique()) == [880, 1200, 2300]
+    assert frame.groupby("rpm").size().tolist() == [5, 5, 5]
+    assert "stable over" in proc.stdout or "threshold" in proc.stdout
+
+
+@pytest.mark.parametrize("spec,needle", [
+    ("3000:500", "empty range"),
+    ("-100:500", "speeds > 0"),
+    ("0,100", "speeds > 0"),
+    ("500:600:0", "step > 0"),
+    ("abc", "expected numbers"),
+    ("900,800", "increasing"),
+])
+def test_cli_eigen_bad_rpm(cli, spec, needle):
+    assert_input_error(cli("eigen", "--rpm", spec), "--rpm", needle)
