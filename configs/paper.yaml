@@ -75,3 +75,5 @@ solver:
   dt: null                     # [s]; null = the method's default
   tolerance: 1.0e-9            # [-]
   output_dt: 0.005             # [s], step of written time histories
+  substeps: 10                 # exact method: checks per input interval (1 ms for El Centro's 10 ms)
+  divergence_ratio: 100.0      # [-] journal displacement, in clearances, that ends a run as diverged

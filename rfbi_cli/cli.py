@@ -110,6 +110,70 @@ def eigen(
 
 
 @app.command()
+def run(
+    case: Annotated[Optional[Path], typer.Argument(help="Case YAML (a config); more with --config.")] = None,
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    configuration: Annotated[
+        Optional[list[str]],
+        typer.Option("--configuration", help="Configuration(s) to run (repeatable; default: all four)."),
+    ] = None,
+    method: Annotated[Optional[str], typer.Option(help="Integrator: exact (default) or newmark.")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="Write the peaks as JSON.")] = None,
+    history: Annotated[Optional[Path], typer.Option(help="Write time histories (.parquet or .csv).")] = None,
+    output_dt: Annotated[Optional[float], typer.Option(help="Step of the written histories [s] (solver.output_dt).")] = None,
+) -> None:
+    """Run one case: the seismic time response and its peaks (MODEL.md section 7).
+
+    Examples:
+
+      rfbi run
+
+      rfbi run configs/paper.yaml --configuration fixed --configuration rotor-rfbi-structure
+
+      rfbi run --set isolators.machine.mu=0.05 --set building.period=0.5 --out peaks.json
+
+      rfbi run --set machine.speed_rpm=2300 --history history.parquet
+    """
+    import json
+
+    from .config import load_config
+    from .run import format_peaks, history_frame, make_excitation, run_case
+    from .system import CONFIGURATIONS
+
+    files = ([case] if case else []) + list(config or [])
+    sets = list(set_ or [])
+    if method is not None:
+        sets.append(f"solver.method={method}")
+    if output_dt is not None:
+        sets.append(f"solver.output_dt={output_dt}")
+    cfg = load_config(files, sets)
+    confs = configuration or list(CONFIGURATIONS)
+    base_dir = case.parent if case else None
+    exc = make_excitation(cfg, base_dir)
+    cases = run_case(cfg, confs, history=history is not None, excitation=exc, base_dir=base_dir)
+    typer.echo(f"excitation: {exc.name}, {exc.duration:g} s; {cfg.machine.speed_rpm:g} rpm; "
+               f"T_s = {cfg.building.period:g} s; method {cfg.solver.method}")
+    typer.echo(format_peaks(cases))
+    if out is not None:
+        payload = {"package_version": __version__, "excitation": exc.name, "record_checksum": exc.checksum,
+                   "config": cfg.model_dump(mode="json"),
+                   "cases": {c.configuration: c.row for c in cases}}
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = out.with_name(out.name + ".tmp")
+        tmp.write_text(json.dumps(payload, indent=2, default=float))
+        tmp.replace(out)
+    if history is not None:
+        from .tables import write_table
+
+        frame = history_frame(cases, exc, cfg.solver.output_dt)
+        write_table(frame, history, {"package_version": __version__, "excitation": exc.name,
+                                     "config": cfg.model_dump(mode="json")})
+    if any(c.row["status"] == "failed" for c in cases):
+        raise typer.Exit(1)
+
+
+@app.command()
 def keys() -> None:
     """Every config key (the dotted names of --set and of study sweeps), with units and defaults.
 

@@ -266,6 +266,7 @@ def validate(data: dict, prov: Provenance, default_source: str = "config") -> Co
     from .checks import check
 
     check(cfg, lambda path: prov.locate(path), default_source)
+    cfg._where = prov
     return cfg
 
 

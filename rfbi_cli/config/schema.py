@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr
 
 
 def _f(default: Any, unit: str, doc: str, **bounds: Any) -> Any:
@@ -158,6 +158,8 @@ class Solver(Strict):
     dt: float | None = _f(None, "s", "step (default: the method's own)", gt=0)
     tolerance: float = _f(1e-9, "-", "relative tolerance of event location and peak search", gt=0)
     output_dt: float = _f(0.005, "s", "step of written time histories", gt=0)
+    substeps: int = _f(10, "-", "exact method: points per input interval where switching functions and peaks are checked", ge=1, le=10000)
+    divergence_ratio: float = _f(100.0, "-", "a journal farther than this many bearing clearances from its centre ends the run as diverged", gt=0)
 
 
 class Config(Strict):
@@ -168,3 +170,11 @@ class Config(Strict):
     isolators: Isolators = Field(default_factory=Isolators)
     excitation: Excitation = Field(default_factory=Excitation)
     solver: Solver = Field(default_factory=Solver)
+    _where: Any = PrivateAttr(default=None)  # the loader's Provenance: key path -> (file, line)
+
+    def locate(self, *path: Any) -> tuple[str, int | None]:
+        """``(source, line)`` a key path came from (``("config", None)`` for a default)."""
+        if self._where is None:
+            return ("config", None)
+        source, line = self._where.locate(path)
+        return (source or "config", line)

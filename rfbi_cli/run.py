@@ -1,0 +1,226 @@
+"""One case: config -> excitation and coupled system -> integrator -> the peaks of MODEL.md section 7.
+
+This is what ``rfbi run`` calls, and what a sweep's worker will call for each case.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .build import build_parts, speed_rad_s
+from .config import Config
+from .errors import InputError
+from .motions import G, GroundMotion, combine, harmonic, load_record
+from .solve import METHODS, SolverOptions
+from .solve.base import Excitation, SolveResult
+from .system import CONFIGURATIONS, CoupledSystem, Parts, assemble
+
+
+def _component(cfg: Config, name: str, base_dir: Path | None) -> GroundMotion | None:
+    comp = getattr(cfg.excitation, name)
+    if comp is None:
+        return None
+    exc = cfg.excitation
+    key = f"excitation.{name}"
+    try:
+        if comp.harmonic is not None:
+            hm = comp.harmonic
+            duration = (exc.duration or 20.0) + exc.start
+            motion = harmonic(hm.amplitude * comp.scale, hm.frequency, duration, dt=hm.dt, phase=hm.phase,
+                              units=comp.units or "m/s2")
+            from .motions import window
+
+            return window(motion, exc.start, exc.duration) if exc.start else motion
+        record = comp.record
+        if base_dir is not None and not Path(record).is_absolute() and (base_dir / record).exists():
+            record = str(base_dir / record)
+        kwargs = {"scale": comp.scale, "start": exc.start, "duration": exc.duration}
+        if comp.units is not None:
+            kwargs["units"] = comp.units
+        return load_record(record, **kwargs)
+    except InputError as err:
+        if err.source is None or err.source in ("harmonic",):
+            source, line = cfg.locate("excitation", name, "record" if comp.record else "harmonic")
+            raise InputError(err.message, source, err.key and f"{key}.{err.key}" or f"{key}.record", line) from None
+        raise
+
+
+def make_excitation(cfg: Config, base_dir: Path | None = None) -> Excitation:
+    """The ground input of ``cfg`` on one piecewise-linear grid (MODEL.md section 6)."""
+    hor = _component(cfg, "horizontal", base_dir)
+    ver = _component(cfg, "vertical", base_dir)
+    if hor is None and ver is None:
+        source, line = cfg.locate("excitation")
+        raise InputError("expected a horizontal or a vertical component", source, "excitation", line)
+    if hor is None:
+        hor = GroundMotion("none", ver.time.copy(), np.zeros_like(ver.acc), "none", "")
+    t, ax, ay = combine(hor, ver, cfg.excitation.duration)
+    name = " + ".join(m.name for m in (hor, ver) if m is not None)
+    checksum = ";".join(m.checksum for m in (hor, ver) if m is not None)
+    return Excitation(np.asarray(t), np.asarray(ax), np.asarray(ay), name, checksum)
+
+
+def solver_options(cfg: Config, history: bool = False) -> SolverOptions:
+    s = cfg.solver
+    return SolverOptions(dt=s.dt, tolerance=s.tolerance, substeps=s.substeps,
+                         divergence_ratio=s.divergence_ratio, history=history)
+
+
+@dataclass
+class CaseResult:
+    """The peaks of one configuration of one case, and the raw solver result."""
+
+    configuration: str
+    row: dict
+    result: SolveResult
+    system: CoupledSystem
+
+
+def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float) -> dict:
+    """The peak table's row (MODEL.md section 7): names with units, see the README."""
+    pk, fin = res.peaks, res.final
+
+    def peak(name: str) -> float:
+        return pk[name][0] if name in pk else 0.0
+
+    parts = system.parts
+    drifts = [(peak(f"drift_{i}"), i) for i in range(1, parts.building.storeys + 1)]
+    drift, storey = max(drifts) if drifts else (0.0, 0)
+    journal = np.nan
+    if parts.rotor is not None:
+        ratios = [pk[f"journal_{k}"][0] / b.clearance for k, b in enumerate(parts.rotor.bearings)
+                  if getattr(b, "clearance", None) and f"journal_{k}" in pk]
+        journal = max(ratios) if ratios else np.nan
+    row = {
+        "peak_disk_acc": peak("disk_acc"),
+        "peak_disk_acc_g": peak("disk_acc") / G,
+        "peak_disk_acc_time_s": pk["disk_acc"][1],
+        "peak_floor_acc": peak("machine_floor_acc"),
+        "peak_floor_acc_g": peak("machine_floor_acc") / G,
+        "peak_slip_machine_m": peak("slip_machine"),
+        "peak_slip_building_m": peak("slip_building"),
+        "residual_slip_machine_m": fin.get("slip_machine", 0.0),
+        "residual_slip_building_m": fin.get("slip_building", 0.0),
+        "peak_drift_m": drift,
+        "peak_drift_storey": storey,
+        "peak_drift_ratio": drift / cfg.building.storey_height if cfg.building.storey_height else np.nan,
+        "peak_journal_ratio": journal,
+    }
+    for name in ("machine", "building"):
+        c = res.transitions.get(name)
+        row[f"transitions_{name}"] = c.total if c else 0
+        row[f"stick_to_slip_{name}"] = c.stick_to_slip if c else 0
+        row[f"slip_to_stick_{name}"] = c.slip_to_stick if c else 0
+        row[f"reversals_{name}"] = c.reversals if c else 0
+        nmin = res.min_normal.get(name, np.nan)
+        row[f"min_normal_{name}_n"] = nmin
+        row[f"uplift_{name}"] = bool(nmin <= 0.0) if np.isfinite(nmin) else False
+    row.update({
+        "bounded": res.bounded,
+        "status": res.status,
+        "message": res.message,
+        "steps": res.steps,
+        "events": res.events,
+        "wall_time_s": wall,
+    })
+    return row
+
+
+def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS), *, history: bool = False,
+             excitation: Excitation | None = None, parts: Parts | None = None,
+             base_dir: Path | None = None) -> list[CaseResult]:
+    """Run every configuration of one case and return their peaks."""
+    for c in configurations:
+        if c not in CONFIGURATIONS:
+            raise InputError(f"expected one of {', '.join(CONFIGURATIONS)}, got {c!r}", "--configuration")
+    exc = excitation if excitation is not None else make_excitation(cfg, base_dir)
+    parts = parts if parts is not None else build_parts(cfg)
+    method = METHODS[cfg.solver.method](solver_options(cfg, history))
+    omega = speed_rad_s(cfg.machine.speed_rpm)
+    out = []
+    for conf in configurations:
+        system = assemble(parts, conf, omega)
+        t0 = time.perf_counter()
+        res = method.solve(system, exc)
+        wall = time.perf_counter() - t0
+        out.append(CaseResult(conf, peaks_row(res, system, cfg, wall), res, system))
+    return out
+
+
+#: History columns beyond the output channels: the ground input and the isolators' phases.
+def history_frame(cases: Sequence[CaseResult], excitation: Excitation, output_dt: float):
+    """Time histories of every configuration on one output grid (long format).
+
+    Columns: ``configuration``, ``time_s``, ``ground_acc_x``, ``ground_acc_y`` [m/s^2],
+    ``slip_machine``, ``slip_machine_vel``, ``phase_machine`` (and the same for the
+    building) [m, m/s, stick/slip+/slip-/free], ``floor_K_acc`` (absolute) and ``disk_acc``
+    [m/s^2], ``journal_K_x``, ``journal_K_y`` [m], ``normal_*`` [N].
+    """
+    import pandas as pd
+
+    from .isolator import PHASE_NAMES
+
+    frames = []
+    grid = np.arange(0.0, excitation.duration + 0.5 * output_dt, output_dt)
+    grid = grid[grid <= excitation.duration + 1e-12]
+    for case in cases:
+        h = case.result.history
+        if h is None:
+            continue
+        t = h["time"]
+        order = np.argsort(t, kind="stable")
+        t = t[order]
+        data = {"configuration": case.configuration, "time_s": grid,
+                "ground_acc_x": np.interp(grid, excitation.t, excitation.ax),
+                "ground_acc_y": np.interp(grid, excitation.t, excitation.ay)}
+        skip = ("stick_force_",)
+        for name, values in h.items():
+            if name == "time" or name.startswith(skip) or name.startswith("phase_"):
+                continue
+            data[name] = np.interp(grid, t, values[order])
+        for iso in ("machine", "building"):
+            if f"phase_{iso}" in h:
+                ph = h[f"phase_{iso}"][order]
+                at = np.clip(np.searchsorted(t, grid, side="right") - 1, 0, len(t) - 1)
+                data[f"phase_{iso}"] = [PHASE_NAMES[int(p)] for p in ph[at]]
+            else:
+                data[f"phase_{iso}"] = "locked"  # the configuration has no such isolator
+        frames.append(pd.DataFrame(data))
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def format_peaks(cases: Sequence[CaseResult]) -> str:
+    """A readable table: one column per configuration, one row per reported peak."""
+    rows = [
+        ("peak disk acceleration [m/s^2]", "peak_disk_acc", "{:.4f}"),
+        ("peak disk acceleration [g]", "peak_disk_acc_g", "{:.4f}"),
+        ("  at time [s]", "peak_disk_acc_time_s", "{:.3f}"),
+        ("peak floor-N acceleration [g]", "peak_floor_acc_g", "{:.4f}"),
+        ("peak machine slip s_R [m]", "peak_slip_machine_m", "{:.5f}"),
+        ("residual machine slip [m]", "residual_slip_machine_m", "{:.5f}"),
+        ("peak building slip s_s [m]", "peak_slip_building_m", "{:.5f}"),
+        ("residual building slip [m]", "residual_slip_building_m", "{:.5f}"),
+        ("peak storey drift [m]", "peak_drift_m", "{:.5f}"),
+        ("peak journal / clearance [-]", "peak_journal_ratio", "{:.4f}"),
+        ("transitions machine", "transitions_machine", "{:d}"),
+        ("transitions building", "transitions_building", "{:d}"),
+        ("bounded", "bounded", "{}"),
+        ("solver steps", "steps", "{:d}"),
+        ("events", "events", "{:d}"),
+    ]
+    width = max(len(c.configuration) for c in cases) + 2
+    lines = [f"{'':32}" + "".join(f"{c.configuration:>{width}}" for c in cases)]
+    for label, key, fmt in rows:
+        lines.append(f"{label:32}" + "".join(f"{fmt.format(c.row[key]):>{width}}" for c in cases))
+    for c in cases:
+        if c.row["status"] != "ok":
+            lines.append(f"{c.configuration}: {c.row['status']}: {c.row['message']}")
+        for iso in ("machine", "building"):
+            if c.row[f"uplift_{iso}"]:
+                lines.append(f"{c.configuration}: uplift of the {iso} isolator (normal force <= 0): friction lost")
+    return "\n".join(lines)

@@ -1,0 +1,590 @@
+"""The default integrator: exact within each phase, event-driven between phases.
+
+Inside a phase the equations are linear and time-invariant (:class:`~rfbi_cli.system.Phase`)
+and the ground input is linear on each interval of its breakpoints, so the solution has
+a closed form. With the phase's state matrix diagonalised once, ``A = V diag(lambda) V^-1``,
+the modal coordinates ``eta = V^-1 x`` obey, for ``u(tau) = u0 + s tau``,
+
+    eta(tau) = e^{lambda tau} eta0 + phi1(lambda, tau) Bm u0 + phi2(lambda, tau) Bm s,
+    phi1 = (e^{lambda tau} - 1) / lambda,  phi2 = (e^{lambda tau} - 1 - lambda tau) / lambda^2,
+
+exact at any ``tau`` at the cost of a few vector operations. Every output, and every
+switching function (a sliding isolator's velocity; a sticking one's ``+-F - mu N``; the
+normal forces), is linear in ``eta`` and ``u``. They are sampled on a sub-grid of each
+input interval (``substeps`` points, or ``solver.dt``); a sign change is located by
+Brent's method on the closed form, the phase switches there (both one-sided limits of
+every output enter the peaks), and the integration restarts from the event. Peaks are
+the maxima over the sub-grid and the events, each refined at the end to the true
+extremum between its neighbouring samples (a root of the output's derivative).
+
+The per-phase work (eigen-decomposition, output maps, the sub-grid exponentials) is
+cached by phase and step length, so the inner loop does no per-DOF Python work.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.optimize import brentq
+
+from . import register
+from ..isolator import FREE, SLIP_NEG, SLIP_POS, STICK, next_phase, slip_direction
+from ..system import G
+from .base import Excitation, HistoryBuffer, PeakTracker, SolveResult, SolverOptions, TransitionCounter
+
+#: Below this |lambda tau| the phi functions use their Taylor series (no cancellation).
+SERIES_LIMIT = 1e-4
+#: Events at one instant beyond this count mean the phases cannot be made consistent.
+MAX_EVENTS_AT_ONE_TIME = 50
+
+
+def phi_functions(lam: np.ndarray, tau: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``e^{lambda tau}``, phi1 and phi2 (broadcast over ``lam`` and ``tau``).
+
+    Examples
+    --------
+    >>> e, p1, p2 = phi_functions(np.array([-2.0 + 0j]), 0.5)
+    >>> bool(np.isclose(p1[0], (np.exp(-1.0) - 1) / -2.0)), bool(np.isclose(p2[0], (np.exp(-1.0) - 1 + 1.0) / 4.0))
+    (True, True)
+    """
+    z = lam * tau
+    e = np.exp(z)
+    small = np.abs(z) < SERIES_LIMIT
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p1 = np.where(small, tau * (1 + z / 2 + z * z / 6), (e - 1) / np.where(small, 1, lam))
+        p2 = np.where(small, tau * tau * (0.5 + z / 6 + z * z / 24), (e - 1 - z) / np.where(small, 1, lam * lam))
+    return e, p1, p2
+
+
+@dataclass
+class ModalPhase:
+    """A phase in modal form, with its output maps and cached sub-grid factors."""
+
+    key: tuple[int, ...]
+    free: np.ndarray
+    lam: np.ndarray
+    V: np.ndarray
+    Vinv: np.ndarray
+    Bm: np.ndarray
+    Cm: np.ndarray  # outputs from eta (complex; take the real part)
+    Du: np.ndarray  # outputs from u
+    Cs: np.ndarray  # outputs from the stuck slips
+    Ax: np.ndarray
+    Au: np.ndarray
+    grids: dict = field(default_factory=dict)
+
+    @classmethod
+    def build(cls, system, key: tuple[int, ...]) -> "ModalPhase":
+        ph = system.phase(key)
+        if ph.A.size == 0:  # nothing moves relative to the ground in this phase
+            lam, V, Vinv = np.zeros(0, complex), np.zeros((0, 0), complex), np.zeros((0, 0), complex)
+        else:
+            lam, V = sla.eig(ph.A, check_finite=False)
+            Vinv = np.linalg.inv(V)
+        err = np.abs(V @ (lam[:, None] * Vinv) - ph.A).max() / max(np.abs(ph.A).max(), 1.0) if ph.A.size else 0.0
+        if not np.isfinite(err) or err > 1e-6:
+            raise FloatingPointError(f"the phase {key} state matrix is not diagonalisable accurately ({err:.1e})")
+        Cx, Du, Cs = ph.output_maps(system)
+        return cls(key, ph.free, lam, V, Vinv, Vinv @ ph.B, Cx @ V, Du, Cs, ph.Ax, ph.Au)
+
+    def grid(self, h: float, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Sub-grid times ``tau_j = j h / n`` (j = 1..n) and their phi factors (cached)."""
+        key = (round(h, 12), n)
+        if key not in self.grids:
+            tau = h * np.arange(1, n + 1) / n
+            e, p1, p2 = phi_functions(self.lam[:, None], tau[None, :])
+            self.grids[key] = (tau, e, p1, p2)
+        return self.grids[key]
+
+    def eta_at(self, eta0: np.ndarray, b0: np.ndarray, b1: np.ndarray, tau) -> np.ndarray:
+        e, p1, p2 = phi_functions(self.lam[:, None], np.atleast_1d(tau)[None, :])
+        return e * eta0[:, None] + p1 * b0[:, None] + p2 * b1[:, None]
+
+    def outputs(self, eta: np.ndarray, u: np.ndarray, offset: np.ndarray) -> np.ndarray:
+        """Outputs (channels x samples) from modal states (modes x samples) and inputs (3 x samples)."""
+        return (self.Cm @ eta).real + self.Du @ u + offset[:, None]
+
+
+@dataclass
+class _State:
+    """The full state at an instant: coordinates and velocities of every DOF."""
+
+    t: float
+    z: np.ndarray
+    v: np.ndarray
+
+
+@register
+class Exact:
+    """Event-driven integrator, exact for the linear equations inside each phase.
+
+    Parameters
+    ----------
+    options : SolverOptions
+        ``substeps`` sub-grid points per input interval (or the spacing ``dt``),
+        ``tolerance`` for event times (relative to the interval), ``divergence_ratio``.
+    """
+
+    name = "exact"
+
+    def __init__(self, options: SolverOptions):
+        self.options = options
+
+    # ------------------------------------------------------------------ helpers
+    def _substeps(self, h: float) -> int:
+        if self.options.dt is not None:
+            return max(1, int(np.ceil(h / self.options.dt - 1e-9)))
+        return self.options.substeps
+
+    def solve(self, system, excitation: Excitation) -> SolveResult:
+        run = _Run(system, excitation, self)
+        return run.execute()
+
+
+class _Run:
+    """One integration: the loop over input intervals and events."""
+
+    def __init__(self, system, excitation: Excitation, method: Exact):
+        self.sys = system
+        self.exc = excitation
+        self.method = method
+        self.opts = method.options
+        self.modal: dict[tuple[int, ...], ModalPhase] = getattr(system, "_modal_cache", None) or {}
+        system._modal_cache = self.modal
+        self.names = [o.name for o in system.outputs]
+        self.idx = {n: i for i, n in enumerate(self.names)}
+        self.tracker = PeakTracker(self.names)
+        self.isos = system.isolators
+        self.iso_names = [iso.name for iso in self.isos]
+        self.counters = {n: TransitionCounter() for n in self.iso_names}
+        self.min_normal = {n: np.inf for n in self.iso_names}
+        self.history = HistoryBuffer(self.names) if self.opts.history else None
+        self.events = 0
+        self.steps = 0
+        self.best_ctx: dict[int, tuple] = {}
+        self.pending: set[int] = set()
+        self.limits = self._journal_limits()
+        self.energy = EnergyAccount(system) if self.opts.energy else None
+
+    def _journal_limits(self) -> list[tuple[int, int, float]]:
+        rotor = self.sys.parts.rotor
+        out = []
+        if rotor is None:
+            return out
+        for k, b in enumerate(rotor.bearings):
+            h = getattr(b, "clearance", None)
+            if h:
+                out.append((self.idx[f"journal_{k}_x"], self.idx[f"journal_{k}_y"], h * self.opts.divergence_ratio))
+        return out
+
+    def mp(self, key: tuple[int, ...]) -> ModalPhase:
+        if key not in self.modal:
+            self.modal[key] = ModalPhase.build(self.sys, key)
+        return self.modal[key]
+
+    # ------------------------------------------------------------------ state maps
+    def eta_of(self, m: ModalPhase, st: _State) -> np.ndarray:
+        x = np.concatenate([st.z[m.free], st.v[m.free]])
+        return m.Vinv @ x
+
+    def offset(self, m: ModalPhase, st: _State) -> np.ndarray:
+        stuck = [j for j, ph in zip(self.sys.isolator_dofs, m.key) if ph == STICK]
+        return m.Cs @ st.z[stuck] if stuck else np.zeros(len(self.names))
+
+    def state_from(self, m: ModalPhase, eta: np.ndarray, t: float, template: _State) -> _State:
+        x = (m.V @ eta).real
+        n = len(m.free)
+        z = template.z.copy()
+        v = np.zeros_like(template.v)
+        z[m.free] = x[:n]
+        v[m.free] = x[n:]
+        return _State(t, z, v)
+
+    def outputs_now(self, m: ModalPhase, st: _State, u: np.ndarray) -> np.ndarray:
+        return self.outputs_of(m, self.eta_of(m, st)[:, None], u[:, None], self.offset(m, st))[:, 0]
+
+    @staticmethod
+    def outputs_of(m: ModalPhase, eta, u, offset) -> np.ndarray:
+        return m.outputs(eta, u, offset)
+
+    # ------------------------------------------------------------------ switching
+    def switch_rows(self, key: tuple[int, ...]) -> list[tuple[int, str]]:
+        """What each switching function of a phase watches: ``(isolator, kind)``.
+
+        Kinds: ``slip_end`` (sigma s' of a sliding isolator), ``stick_limit+`` and
+        ``stick_limit-`` (mu N - F and mu N + F of a sticking one), ``uplift`` (N of either), ``landing`` (-N of an
+        isolator that lifted off). An event is a row turning negative.
+        """
+        rows: list[tuple[int, str]] = []
+        for j, (iso, ph) in enumerate(zip(self.isos, key)):
+            if iso.frictionless:
+                continue
+            if ph in (SLIP_POS, SLIP_NEG):
+                rows += [(j, "slip_end"), (j, "uplift")]
+            elif ph == STICK:
+                rows += [(j, "stick_limit+"), (j, "stick_limit-"), (j, "uplift")]
+            else:
+                rows += [(j, "landing")]
+        return rows
+
+    def switching(self, key: tuple[int, ...], Y: np.ndarray) -> np.ndarray:
+        """Switching functions (rows of :meth:`switch_rows`) from outputs."""
+        rows = []
+        for j, kind in self.switch_rows(key):
+            iso, ph = self.isos[j], key[j]
+            N = Y[self.idx[f"normal_{iso.name}"]]
+            if kind == "slip_end":
+                rows.append(ph * Y[self.idx[f"slip_{iso.name}_vel"]])
+            elif kind.startswith("stick_limit"):
+                F = Y[self.idx[f"stick_force_{iso.name}"]]
+                rows.append(iso.mu * N - F if kind == "stick_limit+" else iso.mu * N + F)
+            elif kind == "uplift":
+                rows.append(N)
+            else:
+                rows.append(-N)
+        return np.array(rows) if rows else np.zeros((0, Y.shape[1]))
+
+    def switch_value(self, m: ModalPhase, row: int, eta0, b0, b1, u0, s, off, tau: float) -> float:
+        eta = m.eta_at(eta0, b0, b1, tau)
+        u = (u0 + s * tau)[:, None]
+        return float(self.switching(m.key, m.outputs(eta, u, off))[row, 0])
+
+    # ------------------------------------------------------------------ transitions
+    def resolve(self, key: tuple[int, ...], st: _State, u: np.ndarray,
+                event: tuple[int, str] | None) -> tuple[tuple[int, ...], _State]:
+        """The consistent phases at an event (MODEL.md section 11), and the state in them.
+
+        The isolator whose switching function fired changes as the event says (a stick
+        limit reached starts a slip in the direction of the force; a slip velocity back
+        at zero sticks or reverses by the friction law; N <= 0 frees it). Then every
+        isolator in turn is given the phase :func:`next_phase` assigns it, with the force
+        that sticking would need computed in the phases of the moment, until none
+        changes. An isolator that already changed at this instant changes again only by
+        a clear margin (1e-7 of mu N), so round-off cannot make the phases flicker.
+        """
+        key = list(key)
+        changes = [0] * len(key)
+        if event is not None:
+            j, kind = event
+            iso, dofj, cur = self.isos[j], self.sys.isolator_dofs[j], key[j]
+            if kind == "slip_end":
+                st.v[dofj] = 0.0  # the located root of the slip velocity
+                trial = list(key)
+                trial[j] = STICK
+                F, N = self.force_and_normal(tuple(trial), j, st, u)
+                new = next_phase(cur, iso.mu, F, N, 0.0)
+            elif kind.startswith("stick_limit"):
+                F, N = self.force_and_normal(tuple(key), j, st, u)
+                new = FREE if N <= 0.0 else slip_direction(F)
+            elif kind == "uplift":
+                new = FREE
+            else:  # landing
+                vel = float(st.v[dofj])
+                trial = list(key)
+                if vel == 0.0:
+                    trial[j] = STICK
+                F, N = self.force_and_normal(tuple(trial), j, st, u)
+                new = next_phase(cur, iso.mu, F, max(N, np.finfo(float).tiny), vel)
+            self.change(key, j, new, st, changes)
+        for _ in range(MAX_EVENTS_AT_ONE_TIME):
+            changed = False
+            for j, (iso, dofj) in enumerate(zip(self.isos, self.sys.isolator_dofs)):
+                if iso.frictionless:
+                    continue
+                cur = key[j]
+                vel = 0.0 if cur == STICK else float(st.v[dofj])
+                trial = list(key)
+                if vel == 0.0:
+                    trial[j] = STICK
+                F, N = self.force_and_normal(tuple(trial), j, st, u)
+                new = next_phase(cur, iso.mu, F, N, vel)
+                if new != cur and changes[j] and abs(abs(F) - iso.mu * N) <= 1e-7 * abs(iso.mu * N) and N > 0:
+                    new = cur  # a marginal case already decided at this instant
+                if new != cur:
+                    self.change(key, j, new, st, changes)
+                    changed = True
+                    break
+            if not changed:
+                return tuple(key), st
+        raise FloatingPointError(f"phases not consistent at t = {st.t:.6f} s after {MAX_EVENTS_AT_ONE_TIME} switches")
+
+    def change(self, key: list[int], j: int, new: int, st: _State, changes: list[int]) -> None:
+        """Put isolator ``j`` in phase ``new`` (a sticking isolator keeps its slip, stops)."""
+        cur = key[j]
+        if new == cur:
+            return
+        iso = self.isos[j]
+        self.counters[iso.name].record(cur, new)
+        key[j] = new
+        changes[j] += 1
+        if new == STICK:
+            st.v[self.sys.isolator_dofs[j]] = 0.0
+
+    def force_and_normal(self, key: tuple[int, ...], j: int, st: _State, u: np.ndarray) -> tuple[float, float]:
+        m = self.mp(key)
+        Y = self.outputs_now(m, st, u)
+        name = self.isos[j].name
+        return float(Y[self.idx[f"stick_force_{name}"]]), float(Y[self.idx[f"normal_{name}"]])
+
+    # ------------------------------------------------------------------ main loop
+    def execute(self) -> SolveResult:
+        exc, sys = self.exc, self.sys
+        n = sys.n
+        st = _State(float(exc.t[0]), np.zeros(n), np.zeros(n))
+        key = tuple(FREE if iso.frictionless else STICK for iso in self.isos)
+        u_start = exc.input_at(exc.t[0])
+        key, st = self.resolve(key, st, u_start, None)
+        m = self.mp(key)
+        self.offer_point(m, st, u_start)
+        status, message = "ok", ""
+        t, ax, ay = exc.t, exc.ax, exc.ay
+        try:
+            for k in range(len(t) - 1):
+                h = float(t[k + 1] - t[k])
+                if h <= 0:
+                    continue
+                u_k = np.array([ax[k], ay[k], 1.0])
+                slope = np.array([(ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h, 0.0])
+                key, st = self.interval(key, st, float(t[k]), h, u_k, slope)
+                if not self.within_limits(st):
+                    status = "diverged"
+                    message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {st.t:.3f} s"
+                    break
+        except FloatingPointError as exc_:
+            status, message = "failed", str(exc_)
+        self.refine_peaks()
+        m = self.mp(key)
+        final = self.outputs_now(m, st, exc.input_at(st.t))
+        hist = self.history.result(self.iso_names) if self.history is not None else None
+        return SolveResult(
+            status=status, message=message, peaks=self.tracker.as_dict(),
+            final={nm: float(v) for nm, v in zip(self.names, final)},
+            transitions=self.counters, min_normal={k: float(v) for k, v in self.min_normal.items()},
+            steps=self.steps, events=self.events, t_end=st.t, history=hist,
+            energy=self.energy.balance(st) if self.energy is not None else None,
+        )
+
+    def within_limits(self, st: _State) -> bool:
+        """Finite, and every journal within ``divergence_ratio`` clearances of its centre."""
+        if not (np.all(np.isfinite(st.z)) and np.all(np.isfinite(st.v))):
+            return False
+        outs = self.sys.outputs
+        return all(abs(outs[ix].z @ st.z) <= lim and abs(outs[iy].z @ st.z) <= lim for ix, iy, lim in self.limits)
+
+    def interval(self, key, st: _State, t_k: float, h: float, u_k: np.ndarray, slope: np.ndarray):
+        """Integrate over one input interval [t_k, t_k + h], handling every event in it."""
+        t_end = t_k + h
+        n_sub = self.method._substeps(h)
+        events_here = 0
+        while True:
+            self.steps += 1
+            m = self.mp(key)
+            t0 = st.t
+            u0 = u_k + slope * (t0 - t_k)
+            eta0 = self.eta_of(m, st)
+            b0, b1 = m.Bm @ u0, m.Bm @ slope
+            off = self.offset(m, st)
+            if t0 == t_k:
+                tau, e, p1, p2 = m.grid(h, n_sub)
+            else:
+                rest = t_end - t0
+                j0 = int(np.floor((t0 - t_k) / h * n_sub + 1e-9)) + 1
+                tau = np.append(t_k + h * np.arange(j0, n_sub) / n_sub - t0, rest)
+                tau = tau[tau > 0]
+                e, p1, p2 = phi_functions(m.lam[:, None], tau[None, :])
+            eta = e * eta0[:, None] + p1 * b0[:, None] + p2 * b1[:, None]
+            U = u0[:, None] + slope[:, None] * tau[None, :]
+            Y = m.outputs(eta, U, off)
+            S = self.switching(key, Y)
+            hit = np.nonzero((S < 0).any(axis=0))[0] if S.size else np.zeros(0, dtype=int)
+            if hit.size == 0:
+                if self.energy is not None:
+                    self.energy.add(m, st, eta0, b0, b1, u0, slope, np.concatenate([[0.0], tau]))
+                self.take(m, key, t0, tau, Y, eta0, b0, b1, u0, slope, off)
+                st = self.state_from(m, eta[:, -1], t_end, st)
+                return key, st
+            j = int(hit[0])
+            row = int(np.nonzero(S[:, j] < 0)[0][0])
+            tau_e = self.locate(m, row, eta0, b0, b1, u0, slope, off, tau, j)
+            if self.energy is not None:
+                self.energy.add(m, st, eta0, b0, b1, u0, slope, np.concatenate([[0.0], tau[:j][tau[:j] < tau_e], [tau_e]]))
+            # samples before the event, then the left limit at the event
+            self.take(m, key, t0, tau[:j], Y[:, :j], eta0, b0, b1, u0, slope, off)
+            eta_e = m.eta_at(eta0, b0, b1, tau_e)[:, 0]
+            u_e = u0 + slope * tau_e
+            Y_e = m.outputs(eta_e[:, None], u_e[:, None], off)
+            self.take(m, key, t0, np.array([tau_e]), Y_e, eta0, b0, b1, u0, slope, off)
+            st = self.state_from(m, eta_e, t0 + tau_e, st)
+            new_key, st = self.resolve(key, st, u_e, self.switch_rows(key)[row])
+            self.events += 1
+            events_here += 1
+            if events_here > 10 * MAX_EVENTS_AT_ONE_TIME:
+                raise FloatingPointError(f"too many events in one interval at t = {t0:.6f} s (chattering)")
+            key = new_key
+            self.offer_point(self.mp(key), st, u_e)  # the right limit
+            if t_end - st.t <= 1e-12 * h:
+                st = _State(t_end, st.z, st.v)
+                return key, st
+
+    def locate(self, m, row, eta0, b0, b1, u0, slope, off, tau, j) -> float:
+        """The event time in (tau[j-1], tau[j]] where switching function ``row`` turns negative.
+
+        The time returned is on the violated side of the root (g <= 0 there), so the
+        phase change it triggers never depends on a tolerance in the force comparison.
+        """
+        def g(x: float) -> float:
+            return self.switch_value(m, row, eta0, b0, b1, u0, slope, off, x)
+
+        hi = float(tau[j])
+        lo = float(tau[j - 1]) if j > 0 else 0.0
+        if g(lo) <= 0.0:
+            # a function that starts at zero (a slip that just began): step back from hi
+            x = hi
+            for _ in range(60):
+                x = lo + 0.5 * (x - lo)
+                if g(x) > 0.0:
+                    break
+            else:
+                return hi if lo == 0.0 and hi <= 1e-12 else lo + 1e-3 * (hi - lo)
+            lo = x
+        tol = max(self.opts.tolerance * float(tau[-1]), 1e-15)
+        x = float(brentq(g, lo, hi, xtol=tol, rtol=4 * np.finfo(float).eps))
+        while g(x) > 0.0 and x < hi:
+            x = min(hi, x + tol)
+        return x
+
+    def take(self, m, key, t0, tau, Y, eta0, b0, b1, u0, slope, off) -> None:
+        """Samples of a segment into the peaks, the normal-force minima and the history."""
+        if len(tau) == 0:
+            return
+        ctx = (m, t0, tau, eta0, b0, b1, u0, slope, off)
+        if self.pending:
+            # maxima that fell on the previous segment's last sample: the true extremum
+            # may lie just after it, in this segment
+            for c in self.pending:
+                self.refine(c, ctx, 0.0, float(tau[0]))
+            self.pending = set()
+        old = self.tracker.peak.copy()
+        self.tracker.update(t0 + tau, Y)
+        for c in np.nonzero(self.tracker.peak > old)[0]:
+            k = int(np.argmax(np.abs(Y[c])))
+            self.best_ctx[int(c)] = (ctx, k)
+            if k == len(tau) - 1:
+                self.pending.add(int(c))
+        for iso in self.isos:
+            nmin = float(Y[self.idx[f"normal_{iso.name}"]].min())
+            if nmin < self.min_normal[iso.name]:
+                self.min_normal[iso.name] = nmin
+        if self.history is not None:
+            self.history.add(t0 + tau, Y, key)
+
+    def offer_point(self, m, st: _State, u: np.ndarray) -> None:
+        Y = self.outputs_now(m, st, u)[:, None]
+        self.tracker.update(np.array([st.t]), Y)
+        if self.history is not None:
+            self.history.add(np.array([st.t]), Y, m.key)
+
+    def refine_peaks(self) -> None:
+        """Move every channel's peak to the true extremum next to its best sample."""
+        for c, (ctx, k) in self.best_ctx.items():
+            tau = ctx[2]
+            lo = float(tau[k - 1]) if k > 0 else 0.0
+            hi = float(tau[k + 1]) if k + 1 < len(tau) else float(tau[k])
+            self.refine(c, ctx, lo, hi)
+
+    def refine(self, c: int, ctx: tuple, a: float, b: float, points: int = 16) -> None:
+        """Offer channel ``c``'s extremum in ``[a, b]`` of a segment.
+
+        The closed form is sampled at ``points`` + 1 times across the bracket (it may hold
+        a few extrema of fast, lightly damped modes); the largest is then polished to a
+        root of the channel's derivative.
+        """
+        m, t0, tau, eta0, b0, b1, u0, slope, off = ctx
+        if b <= a:
+            return
+
+        def value(x) -> np.ndarray:
+            x = np.atleast_1d(x)
+            eta = m.eta_at(eta0, b0, b1, x)
+            return (m.Cm[c] @ eta).real + m.Du[c] @ (u0[:, None] + slope[:, None] * x[None, :]) + off[c]
+
+        def deriv(x: float) -> float:
+            eta = m.eta_at(eta0, b0, b1, x)[:, 0]
+            deta = m.lam * eta + b0 + b1 * x
+            return float((m.Cm[c] @ deta).real + m.Du[c] @ slope)
+
+        xs = np.linspace(a, b, points + 1)
+        ys = value(xs)
+        i = int(np.argmax(np.abs(ys)))
+        self.tracker.offer(c, t0 + xs[i], float(ys[i]))
+        lo, hi = xs[max(i - 1, 0)], xs[min(i + 1, points)]
+        for left, right in ((lo, xs[i]), (xs[i], hi)):
+            if right > left and deriv(left) * deriv(right) < 0:
+                x = brentq(deriv, left, right, xtol=1e-12 * max(right, 1e-9))
+                self.tracker.offer(c, t0 + x, float(value(x)[0]))
+
+
+class EnergyAccount:
+    """The energy balance of a run, integrated exactly enough to check the solver.
+
+    Multiplying the equations by ``z'^T`` and integrating:
+    ``E_input = E_kinetic + E_strain + E_damping + E_friction + E_circulatory`` with
+    ``E_input = -int z'^T (P_x x_g'' + P_y y_g'') dt`` (relative formulation),
+    ``E_kinetic = z'^T M z' / 2``, ``E_strain = z^T K_sym z / 2``,
+    ``E_damping = int z'^T C_sym z' dt``, ``E_friction = int sum_j s_j' F_j dt`` and
+    ``E_circulatory = int z'^T K_skew z dt``, the work of the bearings' cross-coupled
+    forces (the gyroscopic forces, skew in z', do none). Each phase segment is integrated
+    by 4-point Gauss-Legendre quadrature on every sub-interval of the sub-grid.
+    """
+
+    NODES, WEIGHTS = np.polynomial.legendre.leggauss(4)
+
+    def __init__(self, system):
+        self.sys = system
+        self.Ksym = 0.5 * (system.K + system.K.T)
+        self.Kskew = 0.5 * (system.K - system.K.T)
+        self.Csym = 0.5 * (system.C + system.C.T)
+        self.terms = {"input": 0.0, "damping": 0.0, "friction": 0.0, "circulatory": 0.0}
+
+    def add(self, m: ModalPhase, st: "_State", eta0, b0, b1, u0, slope, edges: np.ndarray) -> None:
+        edges = np.unique(edges)
+        if len(edges) < 2:
+            return
+        a, b = edges[:-1], edges[1:]
+        half = 0.5 * (b - a)
+        taus = (0.5 * (a + b))[:, None] + half[:, None] * self.NODES[None, :]
+        w = (half[:, None] * self.WEIGHTS[None, :]).ravel()
+        taus = taus.ravel()
+        eta = m.eta_at(eta0, b0, b1, taus)
+        x = (m.V @ eta).real
+        n = len(m.free)
+        U = u0[:, None] + slope[:, None] * taus[None, :]
+        sys = self.sys
+        N = sys.n
+        z = np.repeat(st.z[:, None], len(taus), axis=1)
+        v = np.zeros((N, len(taus)))
+        acc = np.zeros((N, len(taus)))
+        z[m.free] = x[:n]
+        v[m.free] = x[n:]
+        acc[m.free] = m.Ax @ x + m.Au @ U
+        p_in = -(sys.Px @ v) * U[0] - (sys.Py @ v) * U[1]
+        p_damp = np.sum(v * (self.Csym @ v), axis=0)
+        p_circ = np.sum(v * (self.Kskew @ z), axis=0)
+        p_fric = np.zeros(len(taus))
+        for j, ph, iso in zip(sys.isolator_dofs, m.key, sys.isolators):
+            if ph in (SLIP_POS, SLIP_NEG) and not iso.frictionless:
+                normal = iso.carried_mass * (G + U[1]) + sys.normal @ acc
+                p_fric += v[j] * iso.mu * ph * normal
+        self.terms["input"] += float(w @ p_in)
+        self.terms["damping"] += float(w @ p_damp)
+        self.terms["circulatory"] += float(w @ p_circ)
+        self.terms["friction"] += float(w @ p_fric)
+
+    def balance(self, st: "_State") -> dict[str, float]:
+        out = dict(self.terms)
+        out["kinetic"] = float(0.5 * st.v @ self.sys.M @ st.v)
+        out["strain"] = float(0.5 * st.z @ self.Ksym @ st.z)
+        out["residual"] = out["input"] - (out["kinetic"] + out["strain"] + out["damping"] + out["friction"] + out["circulatory"])
+        return out
