@@ -16,6 +16,7 @@ install: $(STAMP)
 ## the main job on the embedded default case
 run: $(STAMP)
 	$(BIN)/rfbi eigen --rpm 500:3000 --out results/eigen-rotor.parquet --campbell results/campbell-rotor.csv
+	$(BIN)/rfbi run --out results/peaks.json
 
 ## the default (fast) test suite
 test: $(STAMP)

@@ -161,7 +161,7 @@ def run(
                    "cases": {c.configuration: c.row for c in cases}}
         out.parent.mkdir(parents=True, exist_ok=True)
         tmp = out.with_name(out.name + ".tmp")
-        tmp.write_text(json.dumps(payload, indent=2, default=float))
+        tmp.write_text(json.dumps(_json_clean(payload), indent=2, allow_nan=False))
         tmp.replace(out)
     if history is not None:
         from .tables import write_table
@@ -222,6 +222,21 @@ def records() -> None:
 def version() -> None:
     """Print the package version."""
     typer.echo(__version__)
+
+
+def _json_clean(obj):
+    """NaN and numpy scalars as JSON: NaN becomes null."""
+    import math
+
+    if isinstance(obj, dict):
+        return {k: _json_clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_clean(v) for v in obj]
+    if hasattr(obj, "item"):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
 
 
 def main() -> None:

@@ -12,7 +12,7 @@ from .conftest import ROOT, assert_input_error
 
 
 def test_paper_yaml_is_the_built_in_default():
-    assert load_config([ROOT / "configs" / "paper.yaml"]) == Config()
+    assert load_config([ROOT / "configs" / "paper.yaml"]).model_dump() == Config().model_dump()
     # and it spells out every key: nothing of the default is left implicit
     raw = yaml.safe_load((ROOT / "configs" / "paper.yaml").read_text())
     assert _same_keys(raw, Config().model_dump(mode="json"))

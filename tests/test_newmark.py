@@ -11,7 +11,7 @@ from rfbi_cli.config import load_config
 from rfbi_cli.isolator import FREE, SLIP_NEG
 from rfbi_cli.motions import combine, harmonic, load_record
 from rfbi_cli.solve import METHODS
-from rfbi_cli.solve.base import Excitation, SolverOptions
+from rfbi_cli.solve.base import Excitation, SolveResult, SolverOptions
 from rfbi_cli.solve.newmark import Newmark
 from rfbi_cli.system import G, assemble
 
@@ -30,7 +30,8 @@ def _elcentro(duration: float, vertical: bool = True) -> Excitation:
     return Excitation(t, ax, ay, name="elcentro")
 
 
-def _solve(system, excitation: Excitation, **options) -> "SolveResult":  # noqa: F821
+def _solve(system, excitation: Excitation, **options) -> SolveResult:
+    """Run the Newmark integrator and insist that it finished."""
     res = Newmark(SolverOptions(**options)).solve(system, excitation)
     assert res.status == "ok", res.message
     return res

@@ -243,3 +243,40 @@ def test_spinning_rotor_breaks_the_symmetry_only_slightly(elcentro5):
     assert b.peaks["slip_machine"][0] == pytest.approx(a.peaks["slip_machine"][0], rel=1e-3)
     assert b.peaks["disk_acc"][0] == pytest.approx(a.peaks["disk_acc"][0], rel=1e-2)
     assert b.peaks["disk_acc"][0] != pytest.approx(a.peaks["disk_acc"][0], rel=1e-6)
+
+
+# --------------------------------------------------------------------------- uplift, reference
+
+
+def test_uplift_is_flagged_and_frees_the_isolator():
+    """A vertical input beyond g lifts the block: N <= 0 is no friction, flagged, never divided by."""
+    cfg = load_config(sets=[
+        "machine.type=rigid", "building.storeys=0", "isolators.machine.mu=0.2",
+        "excitation.horizontal={harmonic: {amplitude: 3.0, frequency: 1.0}}",
+        "excitation.vertical={harmonic: {amplitude: 12.0, frequency: 2.0}}",
+        "excitation.duration=3.0",
+    ])
+    res = run_case(cfg, ["rotor-rfbi-structure"])[0]
+    assert res.row["status"] == "ok"
+    assert res.row["uplift_machine"] is True
+    assert res.row["min_normal_machine_n"] < 0
+    assert res.result.transitions["machine"].uplifts > 0
+    assert np.isfinite(res.row["peak_slip_machine_m"])
+
+
+def test_exact_and_newmark_agree_on_a_case_with_many_transitions():
+    cfg = load_config(sets=["isolators.machine.mu=0.05", "isolators.building.mu=0.05", "excitation.duration=8"])
+    exc = make_excitation(cfg)
+    parts = build_parts(cfg)
+    conf = "rotor-rfbi-structure-rfbi"
+    from rfbi_cli.solve import METHODS
+
+    out = {}
+    for name in ("exact", "newmark"):
+        system = assemble(parts, conf, speed_rad_s(880))
+        out[name] = METHODS[name](SolverOptions()).solve(system, exc)
+    assert out["exact"].events > 60
+    for ch in ("disk_acc", "machine_floor_acc", "slip_machine", "slip_building", "journal_0"):
+        assert out["newmark"].peaks[ch][0] == pytest.approx(out["exact"].peaks[ch][0], rel=1e-2), ch
+    for iso in ("machine", "building"):
+        assert abs(out["newmark"].transitions[iso].total - out["exact"].transitions[iso].total) <= 4

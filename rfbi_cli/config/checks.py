@@ -59,6 +59,10 @@ def _rules(cfg: Config) -> Iterator[tuple[tuple, bool, str]]:
         if comp is not None:
             yield (("excitation", name), (comp.record is None) != (comp.harmonic is None),
                    "expected exactly one of 'record' or 'harmonic'")
+    from ..solve import METHODS
+
+    yield (("solver", "method"), cfg.solver.method in METHODS,
+           f"expected one of {', '.join(sorted(METHODS))}, got {cfg.solver.method!r}")
 
 
 def check(cfg: Config, locate: Locate, default_source: str) -> None:
