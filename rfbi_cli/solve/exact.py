@@ -163,8 +163,12 @@ class _Run:
         self.history = HistoryBuffer(self.names) if self.opts.history else None
         self.events = 0
         self.steps = 0
-        self.best_ctx: dict[int, tuple] = {}
-        self.pending: set[int] = set()
+        self.brackets: dict[int, list] = {}
+        self.pending: list[int] = []
+        self._ssel: dict[tuple[int, ...], np.ndarray] = {}
+        #: channels whose peaks are reported: polished to the true extremum
+        self.refined = {i for i, nm in enumerate(self.names)
+                        if nm in ("disk_acc", "machine_floor_acc", "slip_machine", "slip_building") or nm.startswith("drift_")}
         self.limits = self._journal_limits()
         self.energy = EnergyAccount(system) if self.opts.energy else None
 
@@ -229,29 +233,11 @@ class _Run:
                 rows += [(j, "landing")]
         return rows
 
-    def switching(self, key: tuple[int, ...], Y: np.ndarray) -> np.ndarray:
-        """Switching functions (rows of :meth:`switch_rows`) from outputs."""
-        rows = []
-        for j, kind in self.switch_rows(key):
-            iso, ph = self.isos[j], key[j]
-            N = Y[self.idx[f"normal_{iso.name}"]]
-            if kind == "slip_end":
-                rows.append(ph * Y[self.idx[f"slip_{iso.name}_vel"]])
-            elif kind.startswith("stick_limit"):
-                F = Y[self.idx[f"stick_force_{iso.name}"]]
-                rows.append(iso.mu * N - F if kind == "stick_limit+" else iso.mu * N + F)
-            elif kind == "uplift":
-                rows.append(N)
-            else:
-                rows.append(-N)
-        return np.array(rows) if rows else np.zeros((0, Y.shape[1]))
-
     def switch_value(self, m: ModalPhase, row: int, eta0, b0, b1, u0, s, off, tau: float) -> float:
         eta = m.eta_at(eta0, b0, b1, tau)
         u = (u0 + s * tau)[:, None]
-        return float(self.switching(m.key, m.outputs(eta, u, off))[row, 0])
+        return float(self.ssel(m.key)[row] @ m.outputs(eta, u, off)[:, 0])
 
-    # ------------------------------------------------------------------ transitions
     def resolve(self, key: tuple[int, ...], st: _State, u: np.ndarray,
                 event: tuple[int, str] | None) -> tuple[tuple[int, ...], _State]:
         """The consistent phases at an event (MODEL.md section 11), and the state in them.
@@ -329,6 +315,18 @@ class _Run:
         return float(Y[self.idx[f"stick_force_{name}"]]), float(Y[self.idx[f"normal_{name}"]])
 
     # ------------------------------------------------------------------ main loop
+    def enter(self, key: tuple[int, ...], st: _State) -> None:
+        """Make ``key`` the current phase, starting from the full state ``st``."""
+        self.key = key
+        self.m = self.mp(key)
+        self.eta = self.eta_of(self.m, st)
+        self.z = st.z.copy()  # keeps the stuck slips (and the locked zeros)
+        self.off = self.offset(self.m, st)
+        self.t = st.t
+
+    def current_state(self) -> _State:
+        return self.state_from(self.m, self.eta, self.t, _State(self.t, self.z, self.z))
+
     def execute(self) -> SolveResult:
         exc, sys = self.exc, self.sys
         n = sys.n
@@ -336,8 +334,8 @@ class _Run:
         key = tuple(FREE if iso.frictionless else STICK for iso in self.isos)
         u_start = exc.input_at(exc.t[0])
         key, st = self.resolve(key, st, u_start, None)
-        m = self.mp(key)
-        self.offer_point(m, st, u_start)
+        self.enter(key, st)
+        self.last_Y = self.offer_point(self.m, st, u_start)
         status, message = "ok", ""
         t, ax, ay = exc.t, exc.ax, exc.ay
         try:
@@ -347,86 +345,100 @@ class _Run:
                     continue
                 u_k = np.array([ax[k], ay[k], 1.0])
                 slope = np.array([(ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h, 0.0])
-                key, st = self.interval(key, st, float(t[k]), h, u_k, slope)
-                if not self.within_limits(st):
+                self.interval(float(t[k]), h, u_k, slope)
+                if not self.within_limits(self.last_Y):
                     status = "diverged"
-                    message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {st.t:.3f} s"
+                    message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {self.t:.3f} s"
                     break
         except FloatingPointError as exc_:
             status, message = "failed", str(exc_)
         self.refine_peaks()
-        m = self.mp(key)
-        final = self.outputs_now(m, st, exc.input_at(st.t))
         hist = self.history.result(self.iso_names) if self.history is not None else None
         return SolveResult(
             status=status, message=message, peaks=self.tracker.as_dict(),
-            final={nm: float(v) for nm, v in zip(self.names, final)},
+            final={nm: float(v) for nm, v in zip(self.names, self.last_Y)},
             transitions=self.counters, min_normal={k: float(v) for k, v in self.min_normal.items()},
-            steps=self.steps, events=self.events, t_end=st.t, history=hist,
-            energy=self.energy.balance(st) if self.energy is not None else None,
+            steps=self.steps, events=self.events, t_end=self.t, history=hist,
+            energy=self.energy.balance(self.current_state()) if self.energy is not None else None,
         )
 
-    def within_limits(self, st: _State) -> bool:
+    def within_limits(self, y: np.ndarray) -> bool:
         """Finite, and every journal within ``divergence_ratio`` clearances of its centre."""
-        if not (np.all(np.isfinite(st.z)) and np.all(np.isfinite(st.v))):
+        if not np.all(np.isfinite(y)):
             return False
-        outs = self.sys.outputs
-        return all(abs(outs[ix].z @ st.z) <= lim and abs(outs[iy].z @ st.z) <= lim for ix, iy, lim in self.limits)
+        return all(abs(y[ix]) <= lim and abs(y[iy]) <= lim for ix, iy, lim in self.limits)
 
-    def interval(self, key, st: _State, t_k: float, h: float, u_k: np.ndarray, slope: np.ndarray):
+    def ssel(self, key: tuple[int, ...]) -> np.ndarray:
+        """Switching functions of a phase as a matrix on the outputs (cached)."""
+        if key not in self._ssel:
+            rows = []
+            for j, kind in self.switch_rows(key):
+                iso, ph = self.isos[j], key[j]
+                r = np.zeros(len(self.names))
+                iN = self.idx[f"normal_{iso.name}"]
+                if kind == "slip_end":
+                    r[self.idx[f"slip_{iso.name}_vel"]] = ph
+                elif kind.startswith("stick_limit"):
+                    r[iN] = iso.mu
+                    r[self.idx[f"stick_force_{iso.name}"]] = -1.0 if kind == "stick_limit+" else 1.0
+                elif kind == "uplift":
+                    r[iN] = 1.0
+                else:
+                    r[iN] = -1.0
+                rows.append(r)
+            self._ssel[key] = np.array(rows) if rows else np.zeros((0, len(self.names)))
+        return self._ssel[key]
+
+    def interval(self, t_k: float, h: float, u_k: np.ndarray, slope: np.ndarray) -> None:
         """Integrate over one input interval [t_k, t_k + h], handling every event in it."""
         t_end = t_k + h
         n_sub = self.method._substeps(h)
         events_here = 0
         while True:
             self.steps += 1
-            m = self.mp(key)
-            t0 = st.t
+            m, key, eta0, off, t0 = self.m, self.key, self.eta, self.off, self.t
             u0 = u_k + slope * (t0 - t_k)
-            eta0 = self.eta_of(m, st)
             b0, b1 = m.Bm @ u0, m.Bm @ slope
-            off = self.offset(m, st)
             if t0 == t_k:
                 tau, e, p1, p2 = m.grid(h, n_sub)
             else:
-                rest = t_end - t0
                 j0 = int(np.floor((t0 - t_k) / h * n_sub + 1e-9)) + 1
-                tau = np.append(t_k + h * np.arange(j0, n_sub) / n_sub - t0, rest)
+                tau = np.append(t_k + h * np.arange(j0, n_sub) / n_sub - t0, t_end - t0)
                 tau = tau[tau > 0]
                 e, p1, p2 = phi_functions(m.lam[:, None], tau[None, :])
             eta = e * eta0[:, None] + p1 * b0[:, None] + p2 * b1[:, None]
             U = u0[:, None] + slope[:, None] * tau[None, :]
             Y = m.outputs(eta, U, off)
-            S = self.switching(key, Y)
-            hit = np.nonzero((S < 0).any(axis=0))[0] if S.size else np.zeros(0, dtype=int)
-            if hit.size == 0:
+            S = self.ssel(key) @ Y
+            hit = np.nonzero((S < 0).any(axis=0))[0] if S.size else ()
+            if len(hit) == 0:
                 if self.energy is not None:
-                    self.energy.add(m, st, eta0, b0, b1, u0, slope, np.concatenate([[0.0], tau]))
+                    self.energy.add(m, self.z, eta0, b0, b1, u0, slope, np.concatenate([[0.0], tau]))
                 self.take(m, key, t0, tau, Y, eta0, b0, b1, u0, slope, off)
-                st = self.state_from(m, eta[:, -1], t_end, st)
-                return key, st
+                self.eta, self.t, self.last_Y = eta[:, -1], t_end, Y[:, -1]
+                return
             j = int(hit[0])
             row = int(np.nonzero(S[:, j] < 0)[0][0])
             tau_e = self.locate(m, row, eta0, b0, b1, u0, slope, off, tau, j)
             if self.energy is not None:
-                self.energy.add(m, st, eta0, b0, b1, u0, slope, np.concatenate([[0.0], tau[:j][tau[:j] < tau_e], [tau_e]]))
+                self.energy.add(m, self.z, eta0, b0, b1, u0, slope, np.concatenate([[0.0], tau[:j][tau[:j] < tau_e], [tau_e]]))
             # samples before the event, then the left limit at the event
             self.take(m, key, t0, tau[:j], Y[:, :j], eta0, b0, b1, u0, slope, off)
             eta_e = m.eta_at(eta0, b0, b1, tau_e)[:, 0]
             u_e = u0 + slope * tau_e
-            Y_e = m.outputs(eta_e[:, None], u_e[:, None], off)
-            self.take(m, key, t0, np.array([tau_e]), Y_e, eta0, b0, b1, u0, slope, off)
-            st = self.state_from(m, eta_e, t0 + tau_e, st)
+            self.take(m, key, t0, np.array([tau_e]), m.outputs(eta_e[:, None], u_e[:, None], off),
+                      eta0, b0, b1, u0, slope, off)
+            st = self.state_from(m, eta_e, t0 + tau_e, _State(t0, self.z, self.z))
             new_key, st = self.resolve(key, st, u_e, self.switch_rows(key)[row])
             self.events += 1
             events_here += 1
             if events_here > 10 * MAX_EVENTS_AT_ONE_TIME:
                 raise FloatingPointError(f"too many events in one interval at t = {t0:.6f} s (chattering)")
-            key = new_key
-            self.offer_point(self.mp(key), st, u_e)  # the right limit
-            if t_end - st.t <= 1e-12 * h:
-                st = _State(t_end, st.z, st.v)
-                return key, st
+            self.enter(new_key, st)
+            self.last_Y = self.offer_point(self.m, st, u_e)  # the right limit
+            if t_end - self.t <= 1e-12 * h:
+                self.t = t_end
+                return
 
     def locate(self, m, row, eta0, b0, b1, u0, slope, off, tau, j) -> float:
         """The event time in (tau[j-1], tau[j]] where switching function ``row`` turns negative.
@@ -456,23 +468,29 @@ class _Run:
         return x
 
     def take(self, m, key, t0, tau, Y, eta0, b0, b1, u0, slope, off) -> None:
-        """Samples of a segment into the peaks, the normal-force minima and the history."""
+        """Samples of a segment into the peaks, the normal-force minima and the history.
+
+        For each channel whose peak improves, the brackets around its best sample are
+        kept (with the segment's closed form) for the final polish; a best sample at the
+        segment's end also brackets the start of the next segment.
+        """
         if len(tau) == 0:
             return
         ctx = (m, t0, tau, eta0, b0, b1, u0, slope, off)
-        if self.pending:
-            # maxima that fell on the previous segment's last sample: the true extremum
-            # may lie just after it, in this segment
-            for c in self.pending:
-                self.refine(c, ctx, 0.0, float(tau[0]))
-            self.pending = set()
+        for c in self.pending:
+            self.brackets[c].append((ctx, 0.0, float(tau[0])))
+        self.pending = []
         old = self.tracker.peak.copy()
         self.tracker.update(t0 + tau, Y)
         for c in np.nonzero(self.tracker.peak > old)[0]:
+            if c not in self.refined:
+                continue
             k = int(np.argmax(np.abs(Y[c])))
-            self.best_ctx[int(c)] = (ctx, k)
+            lo = float(tau[k - 1]) if k > 0 else 0.0
+            hi = float(tau[k + 1]) if k + 1 < len(tau) else float(tau[k])
+            self.brackets[int(c)] = [(ctx, lo, hi)]
             if k == len(tau) - 1:
-                self.pending.add(int(c))
+                self.pending.append(int(c))
         for iso in self.isos:
             nmin = float(Y[self.idx[f"normal_{iso.name}"]].min())
             if nmin < self.min_normal[iso.name]:
@@ -480,19 +498,18 @@ class _Run:
         if self.history is not None:
             self.history.add(t0 + tau, Y, key)
 
-    def offer_point(self, m, st: _State, u: np.ndarray) -> None:
+    def offer_point(self, m, st: _State, u: np.ndarray) -> np.ndarray:
         Y = self.outputs_now(m, st, u)[:, None]
         self.tracker.update(np.array([st.t]), Y)
         if self.history is not None:
             self.history.add(np.array([st.t]), Y, m.key)
+        return Y[:, 0]
 
     def refine_peaks(self) -> None:
-        """Move every channel's peak to the true extremum next to its best sample."""
-        for c, (ctx, k) in self.best_ctx.items():
-            tau = ctx[2]
-            lo = float(tau[k - 1]) if k > 0 else 0.0
-            hi = float(tau[k + 1]) if k + 1 < len(tau) else float(tau[k])
-            self.refine(c, ctx, lo, hi)
+        """Move every reported channel's peak to the true extremum near its best sample."""
+        for c, brackets in self.brackets.items():
+            for ctx, lo, hi in brackets:
+                self.refine(c, ctx, lo, hi)
 
     def refine(self, c: int, ctx: tuple, a: float, b: float, points: int = 16) -> None:
         """Offer channel ``c``'s extremum in ``[a, b]`` of a segment.
@@ -548,7 +565,7 @@ class EnergyAccount:
         self.Csym = 0.5 * (system.C + system.C.T)
         self.terms = {"input": 0.0, "damping": 0.0, "friction": 0.0, "circulatory": 0.0}
 
-    def add(self, m: ModalPhase, st: "_State", eta0, b0, b1, u0, slope, edges: np.ndarray) -> None:
+    def add(self, m: ModalPhase, z_template: np.ndarray, eta0, b0, b1, u0, slope, edges: np.ndarray) -> None:
         edges = np.unique(edges)
         if len(edges) < 2:
             return
@@ -563,7 +580,7 @@ class EnergyAccount:
         U = u0[:, None] + slope[:, None] * taus[None, :]
         sys = self.sys
         N = sys.n
-        z = np.repeat(st.z[:, None], len(taus), axis=1)
+        z = np.repeat(z_template[:, None], len(taus), axis=1)
         v = np.zeros((N, len(taus)))
         acc = np.zeros((N, len(taus)))
         z[m.free] = x[:n]
