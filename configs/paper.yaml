@@ -45,6 +45,7 @@ building:
   damping: 0.04                # xi_s [-], first mode, stiffness-proportional
   floor_mass_ratio: 2.0        # m_i / m_R [-]
   base_mass_ratio: 3.0         # m_bs / m_R [-]
+  total_mass_ratio: null       # (m_bs + sum m_i) / m_R [-]; set: m_i = m_bs, replacing the two above
   machine_floor: null          # N, 1..p; null = the top floor
   storey_height: null          # [m], for drift ratios; null = drift in metres only
 isolators:

@@ -173,6 +173,94 @@ def run(
         raise typer.Exit(1)
 
 
+def _study(path: Path):
+    from .study.spec import load_study
+
+    return load_study(path)
+
+
+@app.command()
+def validate(study: Annotated[Path, typer.Argument(help="Study YAML file.")]) -> None:
+    """Check a study without running it; print its number of cases.
+
+    Examples:
+
+      rfbi validate studies/friction.yaml
+    """
+    from .study.sweep import plan
+
+    st = _study(study)
+    p = plan(st, Path("results") / st.name)
+    typer.echo(f"{study}: valid; {len(st.cases)} cases x {len(st.spec.configurations)} configurations = "
+               f"{p.n_rows} rows, {len(p.tasks)} distinct runs; parameters: {', '.join(st.parameters) or '(none)'}")
+
+
+@app.command()
+def sweep(
+    study: Annotated[Path, typer.Argument(help="Study YAML file.")],
+    out: Annotated[Optional[Path], typer.Option(help="Results directory (default: results/<study name>).")] = None,
+    jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", help="Worker processes (default: the machine's cores).")] = None,
+    executor: Annotated[str, typer.Option(help="process (local pool) or dask.")] = "process",
+    scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address, tcp://HOST:PORT (with --executor dask).")] = None,
+    force: Annotated[bool, typer.Option("--force", help="Rerun every case, even those already in the table.")] = False,
+    dry_run: Annotated[bool, typer.Option("--dry-run", help="List the cases and stop.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+) -> None:
+    """Run a parametric study; its peaks land in a Parquet dataset directory.
+
+    Reruns resume: only cases missing from the table, or failed, run again.
+
+    Examples:
+
+      rfbi sweep studies/friction.yaml --jobs 2
+
+      rfbi sweep studies/friction.yaml --dry-run
+
+      rfbi sweep studies/mass_ratio.yaml --executor dask --scheduler tcp://10.0.0.5:8786
+    """
+    from .study.sweep import plan, run_sweep
+
+    st = _study(study)
+    out_dir = out or Path("results") / st.name
+    if dry_run:
+        p = plan(st, out_dir)
+        params = st.parameters
+        typer.echo(f"{len(st.cases)} cases x {len(st.spec.configurations)} configurations = {p.n_rows} rows, "
+                   f"{len(p.tasks)} distinct runs")
+        for i, case in enumerate(st.cases):
+            typer.echo(f"{i:5d}  " + "  ".join(f"{k}={case[k]}" for k in params))
+        return
+    show_bar = not quiet and sys.stderr.isatty()
+    summary = run_sweep(st, out_dir, executor=executor, jobs=jobs, scheduler=scheduler, force=force, progress=show_bar)
+    typer.echo(f"{st.name}: {summary.rows} rows ({summary.units} runs: {summary.ran} ran, {summary.reused} reused, "
+               f"{summary.failed} failed) in {summary.wall_time_s:.1f} s -> {out_dir}")
+    if summary.interrupted:
+        typer.echo("rfbi: interrupted; the table holds every case finished so far (rerun to resume)", err=True)
+        raise typer.Exit(130)
+    if summary.failed:
+        raise typer.Exit(1)
+
+
+@app.command()
+def show(
+    results: Annotated[Path, typer.Argument(help="A results directory written by rfbi sweep.")],
+    rows: Annotated[Optional[str], typer.Option(help="Parameter for the pivot's rows (default: the first swept).")] = None,
+    columns: Annotated[Optional[str], typer.Option(help="Parameter for the pivot's columns (default: configuration).")] = None,
+    value: Annotated[str, typer.Option(help="The peak to tabulate.")] = "peak_disk_acc_g",
+) -> None:
+    """Summarise a results table: cases, failures, and a peak pivoted on two parameters.
+
+    Examples:
+
+      rfbi show results/friction
+
+      rfbi show results/friction --rows building.period --columns isolators.machine.mu --value peak_slip_machine_m
+    """
+    from .study.show import summary_text
+
+    typer.echo(summary_text(results, rows, columns, value))
+
+
 @app.command()
 def keys() -> None:
     """Every config key (the dotted names of --set and of study sweeps), with units and defaults.

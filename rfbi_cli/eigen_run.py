@@ -98,5 +98,8 @@ class EigenReport:
 
 def run_eigen(cfg: Config, rpm: np.ndarray, configuration: str = "rotor", n_modes: int | None = None) -> EigenReport:
     """Analyse ``configuration`` of ``cfg`` at the speeds ``rpm``."""
+    from .threads import one_blas_thread
+
     model = eigen_model(cfg, configuration)
-    return EigenReport(analyse(model, rpm, n_modes), configuration, cfg)
+    with one_blas_thread():
+        return EigenReport(analyse(model, rpm, n_modes), configuration, cfg)

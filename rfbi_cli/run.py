@@ -19,6 +19,7 @@ from .motions import G, GroundMotion, combine, harmonic, load_record
 from .solve import METHODS, SolverOptions
 from .solve.base import Excitation, SolveResult
 from .system import CONFIGURATIONS, CoupledSystem, Parts, assemble
+from .threads import one_blas_thread
 
 
 def _component(cfg: Config, name: str, base_dir: Path | None) -> GroundMotion | None:
@@ -81,6 +82,19 @@ class CaseResult:
     system: CoupledSystem
 
 
+#: The columns of a peak row, in order (see the README).
+PEAK_COLUMNS = [
+    "peak_disk_acc", "peak_disk_acc_g", "peak_disk_acc_time_s", "peak_floor_acc", "peak_floor_acc_g",
+    "peak_slip_machine_m", "peak_slip_building_m", "residual_slip_machine_m", "residual_slip_building_m",
+    "peak_drift_m", "peak_drift_storey", "peak_drift_ratio", "peak_journal_ratio",
+    "transitions_machine", "stick_to_slip_machine", "slip_to_stick_machine", "reversals_machine",
+    "min_normal_machine_n", "uplift_machine",
+    "transitions_building", "stick_to_slip_building", "slip_to_stick_building", "reversals_building",
+    "min_normal_building_n", "uplift_building",
+    "bounded", "status", "message", "steps", "events", "wall_time_s",
+]
+
+
 def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float) -> dict:
     """The peak table's row (MODEL.md section 7): names with units, see the README."""
     pk, fin = res.peaks, res.final
@@ -133,22 +147,28 @@ def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float)
 
 def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS), *, history: bool = False,
              excitation: Excitation | None = None, parts: Parts | None = None,
-             base_dir: Path | None = None) -> list[CaseResult]:
+             base_dir: Path | None = None, time_limit: float | None = None) -> list[CaseResult]:
     """Run every configuration of one case and return their peaks."""
     for c in configurations:
         if c not in CONFIGURATIONS:
             raise InputError(f"expected one of {', '.join(CONFIGURATIONS)}, got {c!r}", "--configuration")
     exc = excitation if excitation is not None else make_excitation(cfg, base_dir)
     parts = parts if parts is not None else build_parts(cfg)
-    method = METHODS[cfg.solver.method](solver_options(cfg, history))
+    opts = solver_options(cfg, history)
+    if time_limit is not None:
+        from dataclasses import replace
+
+        opts = replace(opts, time_limit=time_limit)
+    method = METHODS[cfg.solver.method](opts)
     omega = speed_rad_s(cfg.machine.speed_rpm)
     out = []
-    for conf in configurations:
-        system = assemble(parts, conf, omega)
-        t0 = time.perf_counter()
-        res = method.solve(system, exc)
-        wall = time.perf_counter() - t0
-        out.append(CaseResult(conf, peaks_row(res, system, cfg, wall), res, system))
+    with one_blas_thread():
+        for conf in configurations:
+            system = assemble(parts, conf, omega)
+            t0 = time.perf_counter()
+            res = method.solve(system, exc)
+            wall = time.perf_counter() - t0
+            out.append(CaseResult(conf, peaks_row(res, system, cfg, wall), res, system))
     return out
 
 

@@ -110,6 +110,9 @@ class Building(Strict):
     damping: float = _f(0.04, "-", "damping ratio xi_s of the first mode (stiffness-proportional)", ge=0, lt=1)
     floor_mass_ratio: float = _f(2.0, "-", "floor mass m_i / m_R", gt=0)
     base_mass_ratio: float = _f(3.0, "-", "building mat mass m_bs / m_R", gt=0)
+    total_mass_ratio: float | None = _f(
+        None, "-", "(m_bs + sum m_i) / m_R; when set, replaces floor_mass_ratio and base_mass_ratio with m_i = m_bs (the paper's Figure 6)", gt=0
+    )
     machine_floor: int | None = _f(None, "-", "floor N carrying the machine (default: the top floor)", ge=1)
     storey_height: float | None = _f(None, "m", "storey height, for drift ratios", gt=0)
 

@@ -55,6 +55,7 @@ class SolverOptions:
     divergence_ratio: float = 100.0
     history: bool = False
     energy: bool = False
+    time_limit: float | None = None  # wall-clock seconds; beyond it the run ends as "timeout"
 
 
 class PeakTracker:

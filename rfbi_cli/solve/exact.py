@@ -23,6 +23,7 @@ cached by phase and step length, so the inner loop does no per-DOF Python work.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -248,7 +249,9 @@ class _Run:
         isolator in turn is given the phase :func:`next_phase` assigns it, with the force
         that sticking would need computed in the phases of the moment, until none
         changes. An isolator that already changed at this instant changes again only by
-        a clear margin (1e-7 of mu N), so round-off cannot make the phases flicker.
+        a clear margin (1e-7 of mu N), so round-off cannot make the phases flicker, and
+        not after two changes: where no phase is consistent (near N = 0 the normal force
+        itself depends on the phase) the last choice stands.
         """
         key = list(key)
         changes = [0] * len(key)
@@ -288,6 +291,8 @@ class _Run:
                 new = next_phase(cur, iso.mu, F, N, vel)
                 if new != cur and changes[j] and abs(abs(F) - iso.mu * N) <= 1e-7 * abs(iso.mu * N) and N > 0:
                     new = cur  # a marginal case already decided at this instant
+                if new != cur and changes[j] >= 2:
+                    new = cur  # no consistent choice (near N = 0, say): keep the last one
                 if new != cur:
                     self.change(key, j, new, st, changes)
                     changed = True
@@ -338,8 +343,12 @@ class _Run:
         self.last_Y = self.offer_point(self.m, st, u_start)
         status, message = "ok", ""
         t, ax, ay = exc.t, exc.ax, exc.ay
+        started = time.perf_counter()
         try:
             for k in range(len(t) - 1):
+                if self.opts.time_limit is not None and k % 64 == 0 and time.perf_counter() - started > self.opts.time_limit:
+                    status, message = "timeout", f"the case exceeded its time limit of {self.opts.time_limit:g} s at t = {self.t:.3f} s"
+                    break
                 h = float(t[k + 1] - t[k])
                 if h <= 0:
                     continue

@@ -26,6 +26,7 @@ samples are turned into channels in blocks.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -312,12 +313,15 @@ class _Run:
         """
         key_l = list(key)
         changed = False
+        changes = [0] * len(key_l)
         X = self.consistent(key, X)
         for _ in range(MAX_SWITCHES):
             k = tuple(key_l)
             NF = self.R @ X
             for j in range(len(self.isos)):
                 new, zero = self.desired(j, k, X, NF)
+                if new != k[j] and changes[j] >= 2:
+                    new = k[j]  # no consistent choice (near N = 0, say): keep the last one
                 if new != k[j] or zero:
                     break
             else:
@@ -327,6 +331,7 @@ class _Run:
             if new != k[j]:
                 self.counters[self.iso_names[j]].record(k[j], new)
                 key_l[j] = new
+                changes[j] += 1
                 changed = True
             X = self.consistent(tuple(key_l), X)
         raise _Inconsistent(f"phases not consistent at t = {t:.6f} s after {MAX_SWITCHES} switches")
@@ -428,8 +433,13 @@ class _Run:
         n, R = self.n, FINE_RATIO
         k, k_end = 0, grid.n_coarse * R
         fine_left = 0
+        started, limit = time.perf_counter(), self.opts.time_limit
         while k < k_end and self.status == "ok":
             i, r = divmod(k, R)
+            if limit is not None and self.steps % 1024 == 0 and time.perf_counter() - started > limit:
+                self.status = "timeout"
+                self.message = f"the case exceeded its time limit of {limit:g} s at t = {grid.time(k):.3f} s"
+                break
             if fine_left == 0 and r == 0:
                 Xt = self.stepper(key, grid.dt).step(X, grid.coarse_input(i + 1), n)
                 if not self.triggered(key, Xt):

@@ -1,0 +1,210 @@
+"""Executors: run unit tasks in worker processes and yield their rows as they finish.
+
+A name-to-class registry (:data:`EXECUTORS`), each with one method, ``run(tasks)``,
+yielding ``(task, row)`` in completion order:
+
+- ``process``: a local pool of worker processes, one task at a time each, so the
+  dispatcher always knows which case a worker holds. A worker that dies (killed, out of
+  memory) is replaced and its case retried once, then recorded as failed; a worker still
+  busy well past the case's time limit is killed and its case recorded as ``timeout``
+  (the solvers stop themselves at the limit; this is the backstop).
+- ``dask``: a Dask ``distributed`` cluster: ``--scheduler tcp://HOST:PORT``, or a
+  ``LocalCluster`` of ``jobs`` single-threaded worker processes. The scheduler reruns
+  the tasks of a worker that dies; one that keeps killing workers ends as failed.
+
+Results never depend on the executor or the number of workers: each task is solved by
+the same code from the same inputs, alone, with one BLAS thread.
+"""
+
+from __future__ import annotations
+
+import collections
+import multiprocessing as mp
+import os
+import time
+from collections.abc import Iterable, Iterator
+from multiprocessing.connection import wait
+from typing import ClassVar, Protocol
+
+from ..errors import InputError
+from .worker import UnitTask, failed_row, run_unit
+
+Row = dict
+
+
+class Executor(Protocol):
+    name: ClassVar[str]
+
+    def run(self, tasks: Iterable[UnitTask]) -> Iterator[tuple[UnitTask, Row]]: ...
+
+    def close(self) -> None: ...
+
+
+def _worker_main(conn) -> None:  # noqa: ANN001
+    """A worker process: receive a task, send back its row, until told to stop."""
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, KeyboardInterrupt):
+            return
+        if task is None:
+            return
+        conn.send(run_unit(task))
+
+
+class _Worker:
+    def __init__(self, ctx):
+        parent, child = ctx.Pipe()
+        self.conn = parent
+        self.proc = ctx.Process(target=_worker_main, args=(child,), daemon=True)
+        self.proc.start()
+        child.close()
+        self.task: UnitTask | None = None
+        self.started = 0.0
+
+    def give(self, task: UnitTask) -> None:
+        self.task = task
+        self.started = time.monotonic()
+        self.conn.send(task)
+
+    def stop(self, kill: bool = False) -> None:
+        if kill:
+            self.proc.kill()
+        else:
+            try:
+                self.conn.send(None)
+            except (BrokenPipeError, OSError):
+                pass
+        self.proc.join(timeout=5)
+        if self.proc.is_alive():
+            self.proc.kill()
+            self.proc.join()
+        self.conn.close()
+
+
+class ProcessExecutor:
+    """Local worker processes (``--executor process``, the default)."""
+
+    name = "process"
+    RETRIES = 1
+
+    def __init__(self, jobs: int | None = None, scheduler: str | None = None):
+        if scheduler is not None:
+            raise InputError("a scheduler address needs --executor dask", "--scheduler")
+        self.jobs = jobs or os.cpu_count() or 1
+        method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
+        self.ctx = mp.get_context(method)
+        self.workers: list[_Worker] = []
+
+    def run(self, tasks: Iterable[UnitTask]) -> Iterator[tuple[UnitTask, Row]]:
+        queue = collections.deque(tasks)
+        attempts: dict[str, int] = collections.Counter()
+        self.workers = [_Worker(self.ctx) for _ in range(min(self.jobs, max(len(queue), 1)))]
+        try:
+            while queue or any(w.task for w in self.workers):
+                for w in self.workers:
+                    if w.task is None and queue:
+                        w.give(queue.popleft())
+                busy = [w for w in self.workers if w.task is not None]
+                ready = wait([w.conn for w in busy] + [w.proc.sentinel for w in busy], timeout=0.5)
+                for i, w in enumerate(self.workers):
+                    if w.task is None:
+                        continue
+                    task = w.task
+                    if w.conn in ready:
+                        try:
+                            row = w.conn.recv()
+                        except (EOFError, OSError):
+                            row = None
+                        if row is not None:
+                            w.task = None
+                            yield task, row
+                            continue
+                    if not w.proc.is_alive():
+                        code = w.proc.exitcode
+                        w.stop(kill=True)
+                        self.workers[i] = _Worker(self.ctx)
+                        attempts[task.unit_id] += 1
+                        if attempts[task.unit_id] <= self.RETRIES:
+                            queue.appendleft(task)
+                        else:
+                            yield task, failed_row("failed", f"the worker process died twice (exit code {code})")
+                    elif time.monotonic() - w.started > 2 * task.time_limit + 10:
+                        w.stop(kill=True)
+                        self.workers[i] = _Worker(self.ctx)
+                        yield task, failed_row("timeout", f"killed after {time.monotonic() - w.started:.0f} s "
+                                               f"(time limit {task.time_limit:g} s)")
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        for w in self.workers:
+            w.stop(kill=w.task is not None)
+        self.workers = []
+
+
+class DaskExecutor:
+    """A Dask distributed cluster (``--executor dask [--scheduler tcp://HOST:PORT]``)."""
+
+    name = "dask"
+
+    def __init__(self, jobs: int | None = None, scheduler: str | None = None):
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:  # pragma: no cover - distributed is a dependency
+            raise InputError("the dask executor needs the 'distributed' package", "--executor") from None
+        self.cluster = None
+        try:
+            if scheduler is None:
+                self.cluster = LocalCluster(n_workers=jobs or os.cpu_count() or 1, threads_per_worker=1,
+                                            processes=True, dashboard_address=None)
+                self.client = Client(self.cluster)
+            else:
+                self.client = Client(scheduler, timeout=30)
+        except OSError as exc:
+            raise InputError(f"cannot reach the Dask scheduler ({exc})", "--scheduler") from None
+        self.window = 4 * max(1, len(self.client.scheduler_info().get("workers", {})) or (jobs or 2))
+
+    def run(self, tasks: Iterable[UnitTask]) -> Iterator[tuple[UnitTask, Row]]:
+        from distributed import as_completed
+
+        it = iter(tasks)
+        by_key: dict[str, UnitTask] = {}
+
+        def submit(task: UnitTask):
+            fut = self.client.submit(run_unit, task, key=f"rfbi-{task.unit_id}", pure=False, retries=1)
+            by_key[fut.key] = task
+            return fut
+
+        first = [submit(t) for _, t in zip(range(self.window), it)]
+        done = as_completed(first)
+        for fut in done:
+            task = by_key.pop(fut.key)
+            try:
+                row = fut.result()
+            except Exception as exc:  # a task that killed its workers (KilledWorker) and the like
+                row = failed_row("failed", f"{type(exc).__name__}: {exc}")
+            fut.release()
+            yield task, row
+            nxt = next(it, None)
+            if nxt is not None:
+                done.add(submit(nxt))
+
+    def close(self) -> None:
+        try:
+            self.client.close()
+        finally:
+            if self.cluster is not None:
+                self.cluster.close()
+
+
+#: Name-to-class registry of executors.
+EXECUTORS: dict[str, type] = {ProcessExecutor.name: ProcessExecutor, DaskExecutor.name: DaskExecutor}
+
+
+def make_executor(name: str, jobs: int | None, scheduler: str | None) -> Executor:
+    if name not in EXECUTORS:
+        raise InputError(f"expected one of {', '.join(EXECUTORS)}, got {name!r}", "--executor")
+    if jobs is not None and jobs < 1:
+        raise InputError(f"expected a number of jobs >= 1, got {jobs}", "--jobs")
+    return EXECUTORS[name](jobs, scheduler)

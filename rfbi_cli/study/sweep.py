@@ -1,0 +1,240 @@
+"""``rfbi sweep``: expand a study, skip what is done, dispatch the rest, store the rows.
+
+A *case* is one point of the sweep; a *row* is a case in one configuration; a *unit*
+is one run, identified by the hash of what the run depends on (the configuration, the
+resolved config with the isolators it lacks reset, the records' checksums). Rows that
+share a unit (``fixed`` at every friction coefficient) are filled from one run.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import sys
+import time
+from collections import defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+
+from .. import __version__
+from ..errors import InputError
+from ..run import PEAK_COLUMNS
+from .dispatch import make_executor
+from .ids import case_id, effective_config, unit_id
+from .spec import Study
+from .store import ResultStore
+from .worker import UnitTask
+
+INT_COLUMNS = {"peak_drift_storey", "steps", "events"} | {
+    f"{k}_{iso}" for k in ("transitions", "stick_to_slip", "slip_to_stick", "reversals") for iso in ("machine", "building")}
+BOOL_COLUMNS = {"bounded", "uplift_machine", "uplift_building"}
+STR_COLUMNS = {"status", "message"}
+ALWAYS = ["bounded", "status", "message", "steps", "events", "wall_time_s"]
+#: Statuses that are results (kept on resume); others (failed, timeout) run again.
+FINAL = {"ok", "diverged"}
+
+
+def _type(name: str) -> pa.DataType:
+    if name in INT_COLUMNS:
+        return pa.int64()
+    if name in BOOL_COLUMNS:
+        return pa.bool_()
+    if name in STR_COLUMNS:
+        return pa.string()
+    return pa.float64()
+
+
+@dataclass
+class Plan:
+    """The rows of a study and the units they need."""
+
+    study: Study
+    rows: dict[str, list[dict[str, Any]]]  # unit id -> the rows it fills
+    tasks: dict[str, UnitTask]
+    records: dict[str, str]
+    schema: pa.Schema
+    outputs: list[str]
+
+    @property
+    def n_rows(self) -> int:
+        return sum(len(r) for r in self.rows.values())
+
+
+def record_checksums(cfg, base_dir: Path) -> dict[str, str]:
+    """SHA-256 of every record file a config reads (cached per path)."""
+    from ..motions import find_record
+
+    out = {}
+    for name in ("horizontal", "vertical"):
+        comp = getattr(cfg.excitation, name)
+        if comp is None or comp.record is None:
+            continue
+        rec = comp.record
+        if not Path(rec).is_absolute() and (base_dir / rec).exists():
+            rec = str(base_dir / rec)
+        if rec not in _CHECKSUMS:
+            try:
+                path = find_record(rec)
+            except InputError as err:
+                source, line = cfg.locate("excitation", name, "record")
+                raise InputError(err.message, source, f"excitation.{name}.record", line) from None
+            _CHECKSUMS[rec] = (path.name, hashlib.sha256(path.read_bytes()).hexdigest())
+        fname, digest = _CHECKSUMS[rec]
+        out[f"{name}:{fname}"] = digest
+    return out
+
+
+_CHECKSUMS: dict[str, tuple[str, str]] = {}
+
+
+def plan(study: Study, out_dir: Path) -> Plan:
+    """Resolve every case, group the rows by unit, build the tasks."""
+    rows: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    tasks: dict[str, UnitTask] = {}
+    records: dict[str, str] = {}
+    base_dir = study.path.parent
+    params = study.parameters
+    outputs = study.spec.outputs or PEAK_COLUMNS
+    outputs = list(dict.fromkeys(list(outputs) + ALWAYS))
+    hist_dir = out_dir / "histories"
+    for i, case in enumerate(study.cases):
+        cfg = study.case_config(case)
+        recs = record_checksums(cfg, base_dir)
+        records.update(recs)
+        cid = case_id(case)
+        for ci, conf in enumerate(study.spec.configurations):
+            eff = effective_config(cfg, conf)
+            uid = unit_id(conf, eff, recs)
+            if uid not in tasks:
+                import json
+
+                tasks[uid] = UnitTask(
+                    uid, conf, json.dumps(cfg.model_dump(mode="json")),
+                    str(hist_dir / f"{uid}.parquet") if study.spec.histories else None,
+                    study.spec.time_limit, str(base_dir),
+                )
+            rows[uid].append({"case_index": i, "case_id": cid, "configuration": conf,
+                              "configuration_index": ci, "unit_id": uid,
+                              **{p: case.get(p) for p in params}})
+    fields = [pa.field("case_index", pa.int64()), pa.field("case_id", pa.string()),
+              pa.field("configuration", pa.string()), pa.field("configuration_index", pa.int64()),
+              pa.field("unit_id", pa.string())]
+    for p in params:
+        fields.append(pa.field(p, _param_type([c.get(p) for c in study.cases])))
+    fields += [pa.field(c, _type(c)) for c in outputs]
+    return Plan(study, dict(rows), tasks, records, pa.schema(fields), outputs)
+
+
+def _param_type(values: list[Any]) -> pa.DataType:
+    vals = [v for v in values if v is not None]
+    if vals and all(isinstance(v, bool) for v in vals):
+        return pa.bool_()
+    if vals and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
+        return pa.float64()
+    return pa.string()
+
+
+@dataclass
+class SweepSummary:
+    """What a sweep did."""
+
+    out_dir: Path
+    rows: int
+    units: int
+    ran: int
+    reused: int
+    failed: int
+    wall_time_s: float
+    interrupted: bool = False
+    statuses: dict[str, int] = field(default_factory=dict)
+
+
+def metadata(p: Plan) -> dict[str, Any]:
+    from ..config import Config
+
+    return {
+        "study_name": p.study.name,
+        "study_file": str(p.study.path),
+        "study_text": p.study.text,
+        "study_checksum": p.study.checksum,
+        "base_config": Config.model_validate(p.study.base_data).model_dump(mode="json"),
+        "package_version": __version__,
+        "records": p.records,
+        "parameters": p.study.parameters,
+        "configurations": list(p.study.spec.configurations),
+    }
+
+
+def _fill(template: dict[str, Any], result: dict[str, Any], outputs: list[str]) -> dict[str, Any]:
+    row = dict(template)
+    for c in outputs:
+        v = result.get(c)
+        if v is not None and c in INT_COLUMNS:
+            v = int(v)
+        row[c] = v
+    if isinstance(row.get("message"), str) is False:
+        row["message"] = row.get("message") or ""
+    return row
+
+
+def run_sweep(study: Study, out_dir: Path, *, executor: str = "process", jobs: int | None = None,
+              scheduler: str | None = None, force: bool = False, progress: bool = True,
+              flush_every: int = 32, flush_seconds: float = 1.0) -> SweepSummary:
+    """Run what is missing (or failed) of ``study`` into ``out_dir``."""
+    t0 = time.perf_counter()
+    p = plan(study, out_dir)
+    store = ResultStore(out_dir)
+    meta = metadata(p)
+    done = {} if force else {u: r for u, r in store.done().items() if r.get("status") in FINAL}
+    # rows whose unit is done but that are missing (a new case sharing a unit): fill now
+    existing_keys = set()
+    if not force and store.parts():
+        frame = store.read()
+        existing_keys = set(zip(frame["case_id"], frame["configuration"]))
+    buffer: list[dict[str, Any]] = []
+    for uid, templates in p.rows.items():
+        if uid in done:
+            for tpl in templates:
+                if (tpl["case_id"], tpl["configuration"]) not in existing_keys:
+                    buffer.append(_fill(tpl, done[uid], p.outputs))
+    todo = [t for uid, t in p.tasks.items() if uid not in done]
+    failed = 0
+    statuses: dict[str, int] = defaultdict(int)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(todo), unit="case", desc=study.name, dynamic_ncols=True, file=sys.stderr)
+    last_flush = time.monotonic()
+    ex = make_executor(executor, jobs, scheduler) if todo else None
+    interrupted = False
+    ran = 0
+    try:
+        if ex is not None:
+            for task, result in ex.run(todo):
+                ran += 1
+                statuses[result.get("status") or "failed"] += 1
+                if result.get("status") not in FINAL:
+                    failed += 1
+                for tpl in p.rows[task.unit_id]:
+                    buffer.append(_fill(tpl, result, p.outputs))
+                if bar is not None:
+                    bar.update(1)
+                    bar.set_postfix(failed=failed, refresh=False)
+                if len(buffer) >= flush_every or time.monotonic() - last_flush > flush_seconds:
+                    store.write(buffer, p.schema, meta)
+                    buffer, last_flush = [], time.monotonic()
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        if ex is not None:
+            ex.close()
+        store.write(buffer, p.schema, meta)
+        if bar is not None:
+            bar.close()
+    if not interrupted:
+        store.compact(p.schema, meta)
+    return SweepSummary(out_dir, p.n_rows, len(p.tasks), ran, len(p.tasks) - len(todo), failed,
+                        time.perf_counter() - t0, interrupted, dict(statuses))
