@@ -280,3 +280,16 @@ def test_exact_and_newmark_agree_on_a_case_with_many_transitions():
         assert out["newmark"].peaks[ch][0] == pytest.approx(out["exact"].peaks[ch][0], rel=1e-2), ch
     for iso in ("machine", "building"):
         assert abs(out["newmark"].transitions[iso].total - out["exact"].transitions[iso].total) <= 4
+
+
+def test_compiled_inner_loop_equals_the_python_one(elcentro5):
+    """The numba fast path and the reference Python path: the same peaks, events, finals."""
+    cfg = load_config(sets=["isolators.machine.mu=0.05", "isolators.building.mu=0.05"])
+    fast, _ = peaks_of(cfg, "rotor-rfbi-structure-rfbi", elcentro5)
+    slow, _ = peaks_of(cfg, "rotor-rfbi-structure-rfbi", elcentro5, compiled=False)
+    assert fast.events == slow.events > 30
+    for name, (v, t) in slow.peaks.items():
+        assert fast.peaks[name][0] == pytest.approx(v, rel=1e-9, abs=1e-12), name
+    for name, v in slow.final.items():
+        assert fast.final[name] == pytest.approx(v, rel=1e-6, abs=1e-9), name
+    assert {k: c.total for k, c in fast.transitions.items()} == {k: c.total for k, c in slow.transitions.items()}

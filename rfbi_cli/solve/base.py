@@ -56,6 +56,7 @@ class SolverOptions:
     history: bool = False
     energy: bool = False
     time_limit: float | None = None  # wall-clock seconds; beyond it the run ends as "timeout"
+    compiled: bool = True  # exact method: the compiled inner loop (False: the pure-Python one)
 
 
 class PeakTracker:

@@ -33,6 +33,7 @@ from scipy.optimize import brentq
 from . import register
 from ..isolator import FREE, SLIP_NEG, SLIP_POS, STICK, next_phase, slip_direction
 from ..system import G
+from .kernels import DIVERGED, DONE, IRREGULAR, advance, brent_root, sample, switch_at
 from .base import Excitation, HistoryBuffer, PeakTracker, SolveResult, SolverOptions, TransitionCounter
 
 #: Below this |lambda tau| the phi functions use their Taylor series (no cancellation).
@@ -75,6 +76,45 @@ class ModalPhase:
     Ax: np.ndarray
     Au: np.ndarray
     grids: dict = field(default_factory=dict)
+    red: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # one mode of each conjugate pair
+    partner: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # for red, the conjugate's index (-1: real)
+    Cm_red: np.ndarray | None = None  # Cm on the reduced modes, doubled for the pairs
+
+    def reduce(self) -> None:
+        """Pick one mode of each conjugate pair: outputs are then 2 Re(C eta) for a pair."""
+        lam = self.lam
+        tol = 1e-9 * max(1.0, float(np.abs(lam).max(initial=0.0)))
+        pos = np.nonzero(lam.imag > tol)[0]
+        real = np.nonzero(np.abs(lam.imag) <= tol)[0]
+        neg = np.nonzero(lam.imag < -tol)[0]
+        partner = np.full(len(lam), -1)
+        taken = np.zeros(len(neg), dtype=bool)
+        for i in pos:
+            d = np.abs(lam[neg] - np.conj(lam[i]))
+            d[taken] = np.inf
+            q = int(np.argmin(d))
+            taken[q] = True
+            partner[i] = neg[q]
+        self.red = np.concatenate([pos, real]).astype(int)
+        self.partner = partner[self.red]
+        w = np.where(self.partner >= 0, 2.0, 1.0)
+        self.Cm_red = np.ascontiguousarray(self.Cm[:, self.red] * w[None, :])
+        self.Bm_red = np.ascontiguousarray(self.Bm[self.red])
+
+    def expand(self, eta_red: np.ndarray) -> np.ndarray:
+        """The full modal state from the reduced one (conjugates filled in)."""
+        eta = np.zeros(len(self.lam), dtype=complex)
+        eta[self.red] = eta_red
+        pair = self.partner >= 0
+        eta[self.partner[pair]] = np.conj(eta_red[pair])
+        return eta
+
+    def grid_red(self, h: float, n: int):
+        key = ("red", round(h, 12), n)
+        if key not in self.grids:
+            tau, e, p1, p2 = self.grid(h, n)
+            self.grids[key] = tuple(np.ascontiguousarray(a[self.red]) for a in (e, p1, p2))
+        return self.grids[key]
 
     @classmethod
     def build(cls, system, key: tuple[int, ...]) -> "ModalPhase":
@@ -88,7 +128,9 @@ class ModalPhase:
         if not np.isfinite(err) or err > 1e-6:
             raise FloatingPointError(f"the phase {key} state matrix is not diagonalisable accurately ({err:.1e})")
         Cx, Du, Cs = ph.output_maps(system)
-        return cls(key, ph.free, lam, V, Vinv, Vinv @ ph.B, Cx @ V, Du, Cs, ph.Ax, ph.Au)
+        out = cls(key, ph.free, lam, V, Vinv, Vinv @ ph.B, Cx @ V, Du, Cs, ph.Ax, ph.Au)
+        out.reduce()
+        return out
 
     def grid(self, h: float, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Sub-grid times ``tau_j = j h / n`` (j = 1..n) and their phi factors (cached)."""
@@ -171,6 +213,11 @@ class _Run:
         self.refined = {i for i, nm in enumerate(self.names)
                         if nm in ("disk_acc", "machine_floor_acc", "slip_machine", "slip_building") or nm.startswith("drift_")}
         self.limits = self._journal_limits()
+        self._jx = np.array([ix for _, ix, _ in self.tracker.journals], dtype=np.int64)
+        self._jy = np.array([iy for _, _, iy in self.tracker.journals], dtype=np.int64)
+        self._normal_idx = np.array([self.idx[f"normal_{n}"] for n in self.iso_names], dtype=np.int64)
+        self._lim_idx = np.array([[ix, iy] for ix, iy, _ in self.limits], dtype=np.int64).reshape(-1, 2)
+        self._lim_val = np.array([lim for _, _, lim in self.limits], dtype=float)
         self.energy = EnergyAccount(system) if self.opts.energy else None
 
     def _journal_limits(self) -> list[tuple[int, int, float]]:
@@ -344,21 +391,32 @@ class _Run:
         status, message = "ok", ""
         t, ax, ay = exc.t, exc.ax, exc.ay
         started = time.perf_counter()
+        compiled = self.opts.compiled and self.history is None and self.energy is None
+        K = len(t) - 1
+        k = 0
         try:
-            for k in range(len(t) - 1):
-                if self.opts.time_limit is not None and k % 64 == 0 and time.perf_counter() - started > self.opts.time_limit:
+            while k < K:
+                if self.opts.time_limit is not None and time.perf_counter() - started > self.opts.time_limit:
                     status, message = "timeout", f"the case exceeded its time limit of {self.opts.time_limit:g} s at t = {self.t:.3f} s"
                     break
+                if compiled:
+                    code, k = self.advance_compiled(k, min(K, k + 512))
+                    if code == DIVERGED:
+                        status = "diverged"
+                        message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {self.t:.3f} s"
+                        break
+                    if code == DONE:
+                        continue
                 h = float(t[k + 1] - t[k])
-                if h <= 0:
-                    continue
-                u_k = np.array([ax[k], ay[k], 1.0])
-                slope = np.array([(ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h, 0.0])
-                self.interval(float(t[k]), h, u_k, slope)
-                if not self.within_limits(self.last_Y):
-                    status = "diverged"
-                    message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {self.t:.3f} s"
-                    break
+                if h > 0:
+                    u_k = np.array([ax[k], ay[k], 1.0])
+                    slope = np.array([(ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h, 0.0])
+                    self.interval(float(t[k]), h, u_k, slope)
+                    if not self.within_limits(self.last_Y):
+                        status = "diverged"
+                        message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {self.t:.3f} s"
+                        break
+                k += 1
         except FloatingPointError as exc_:
             status, message = "failed", str(exc_)
         self.refine_peaks()
@@ -370,6 +428,64 @@ class _Run:
             steps=self.steps, events=self.events, t_end=self.t, history=hist,
             energy=self.energy.balance(self.current_state()) if self.energy is not None else None,
         )
+
+    def advance_compiled(self, k: int, k_stop: int) -> tuple[int, int]:
+        """Event-free intervals from ``k`` in compiled code (:func:`.kernels.advance`)."""
+        exc, m = self.exc, self.m
+        t, ax, ay = exc.t, exc.ax, exc.ay
+        h = float(t[k + 1] - t[k])
+        if h <= 0:
+            return IRREGULAR, k
+        n_sub = self.method._substeps(h)
+        tau = m.grid(h, n_sub)[0]
+        e, p1, p2 = m.grid_red(h, n_sub)
+        if self.pending:  # a best sample at the end of the last segment: bracket this interval's start
+            u0, slope = self._inputs(k, h)
+            ctx = (m, float(t[k]), tau, self.eta, m.Bm @ u0, m.Bm @ slope, u0, slope, self.off)
+            for c in self.pending:
+                self.brackets[c].append((ctx, 0.0, float(tau[0])))
+            self.pending = []
+        n_out, mr = len(self.names), len(m.red)
+        best_k = np.full(n_out, -1)
+        best_j = np.zeros(n_out, dtype=np.int64)
+        best_eta = np.zeros((n_out, mr), dtype=complex)
+        best_next = np.zeros((n_out, mr), dtype=complex)
+        eta = np.ascontiguousarray(self.eta[m.red])
+        before = self.tracker.peak.copy()
+        mins = np.array([self.min_normal[n] for n in self.iso_names])
+        last = self.last_Y.copy()
+        code, kr = advance(k, k_stop, t, ax, ay, h, e, p1, p2, m.Bm_red, m.Cm_red, m.Du, self.off,
+                           self.ssel(self.key), eta, self.tracker.peak, self.tracker.time, best_k, best_j,
+                           best_eta, best_next, self._jx, self._jy, self.tracker.journal_peak,
+                           self.tracker.journal_time, self._normal_idx, mins, self._lim_idx, self._lim_val, last)
+        done = kr + 1 if code == DIVERGED else kr
+        self.steps += done - k
+        for name, v in zip(self.iso_names, mins):
+            self.min_normal[name] = float(v)
+        if done > k:
+            self.eta, self.t, self.last_Y = m.expand(eta), float(t[done]), last
+        for c in np.nonzero(self.tracker.peak > before)[0]:
+            c = int(c)
+            if c not in self.refined or best_k[c] < 0:
+                continue
+            bk, bj = int(best_k[c]), int(best_j[c])
+            u0, slope = self._inputs(bk, h)
+            ctx = (m, float(t[bk]), tau, m.expand(best_eta[c]), m.Bm @ u0, m.Bm @ slope, u0, slope, self.off)
+            lo = float(tau[bj - 1]) if bj > 0 else 0.0
+            hi = float(tau[bj + 1]) if bj + 1 < n_sub else float(tau[bj])
+            self.brackets[c] = [(ctx, lo, hi)]
+            if bj == n_sub - 1 and bk + 1 < done:
+                u1, s1 = self._inputs(bk + 1, h)
+                nxt = (m, float(t[bk + 1]), tau, m.expand(best_next[c]), m.Bm @ u1, m.Bm @ s1, u1, s1, self.off)
+                self.brackets[c].append((nxt, 0.0, float(tau[0])))
+            elif bj == n_sub - 1:
+                self.pending.append(c)
+        return code, kr
+
+    def _inputs(self, k: int, h: float) -> tuple[np.ndarray, np.ndarray]:
+        ax, ay = self.exc.ax, self.exc.ay
+        return (np.array([ax[k], ay[k], 1.0]),
+                np.array([(ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h, 0.0]))
 
     def within_limits(self, y: np.ndarray) -> bool:
         """Finite, and every journal within ``divergence_ratio`` clearances of its centre."""
@@ -409,22 +525,29 @@ class _Run:
             u0 = u_k + slope * (t0 - t_k)
             b0, b1 = m.Bm @ u0, m.Bm @ slope
             if t0 == t_k:
-                tau, e, p1, p2 = m.grid(h, n_sub)
+                tau = m.grid(h, n_sub)[0]
             else:
                 j0 = int(np.floor((t0 - t_k) / h * n_sub + 1e-9)) + 1
                 tau = np.append(t_k + h * np.arange(j0, n_sub) / n_sub - t0, t_end - t0)
                 tau = tau[tau > 0]
-                e, p1, p2 = phi_functions(m.lam[:, None], tau[None, :])
-            eta = e * eta0[:, None] + p1 * b0[:, None] + p2 * b1[:, None]
-            U = u0[:, None] + slope[:, None] * tau[None, :]
-            Y = m.outputs(eta, U, off)
+            if self.opts.compiled:
+                Y, eta_red = sample(tau, m.lam[m.red], eta0[m.red], b0[m.red], b1[m.red], m.Cm_red, m.Du, off, u0, slope)
+                eta_end = lambda: m.expand(eta_red[:, -1])  # noqa: E731
+            else:
+                if t0 == t_k:
+                    _, e, p1, p2 = m.grid(h, n_sub)
+                else:
+                    e, p1, p2 = phi_functions(m.lam[:, None], tau[None, :])
+                eta = e * eta0[:, None] + p1 * b0[:, None] + p2 * b1[:, None]
+                Y = m.outputs(eta, u0[:, None] + slope[:, None] * tau[None, :], off)
+                eta_end = lambda: eta[:, -1]  # noqa: E731
             S = self.ssel(key) @ Y
             hit = np.nonzero((S < 0).any(axis=0))[0] if S.size else ()
             if len(hit) == 0:
                 if self.energy is not None:
                     self.energy.add(m, self.z, eta0, b0, b1, u0, slope, np.concatenate([[0.0], tau]))
                 self.take(m, key, t0, tau, Y, eta0, b0, b1, u0, slope, off)
-                self.eta, self.t, self.last_Y = eta[:, -1], t_end, Y[:, -1]
+                self.eta, self.t, self.last_Y = eta_end(), t_end, Y[:, -1]
                 return
             j = int(hit[0])
             row = int(np.nonzero(S[:, j] < 0)[0][0])
@@ -452,26 +575,39 @@ class _Run:
     def locate(self, m, row, eta0, b0, b1, u0, slope, off, tau, j) -> float:
         """The event time in (tau[j-1], tau[j]] where switching function ``row`` turns negative.
 
-        The time returned is on the violated side of the root (g <= 0 there), so the
-        phase change it triggers never depends on a tolerance in the force comparison.
+        The function is evaluated in closed form on the reduced modes (one of each
+        conjugate pair). The time returned is on the violated side of the root (g <= 0
+        there), so the phase change it triggers never depends on a tolerance in the
+        force comparison.
         """
+        sel = self.ssel(m.key)[row]
+        sm = np.ascontiguousarray(sel @ m.Cm_red)
+        su = np.ascontiguousarray(sel @ m.Du)
+        so = float(sel @ off)
+        lam = m.lam[m.red]
+        e0, c0, c1 = eta0[m.red], b0[m.red], b1[m.red]
+        args = (lam, e0, c0, c1, sm, su, so, u0, slope)
+
         def g(x: float) -> float:
-            return self.switch_value(m, row, eta0, b0, b1, u0, slope, off, x)
+            return switch_at(x, *args)
 
         hi = float(tau[j])
         lo = float(tau[j - 1]) if j > 0 else 0.0
-        if g(lo) <= 0.0:
+        g_lo = g(lo)
+        if g_lo <= 0.0:
             # a function that starts at zero (a slip that just began): step back from hi
             x = hi
             for _ in range(60):
                 x = lo + 0.5 * (x - lo)
-                if g(x) > 0.0:
+                g_lo = g(x)
+                if g_lo > 0.0:
                     break
             else:
                 return hi if lo == 0.0 and hi <= 1e-12 else lo + 1e-3 * (hi - lo)
             lo = x
         tol = max(self.opts.tolerance * float(tau[-1]), 1e-15)
-        x = float(brentq(g, lo, hi, xtol=tol, rtol=4 * np.finfo(float).eps))
+        g_hi = g(hi)
+        x = lo if g_hi > 0.0 else float(brent_root(lo, hi, g_lo, g_hi, tol, *args))
         while g(x) > 0.0 and x < hi:
             x = min(hi, x + tol)
         return x

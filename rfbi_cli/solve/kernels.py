@@ -1,0 +1,188 @@
+"""The compiled inner loop of the exact integrator (numba).
+
+:func:`advance` marches the modal closed form of one phase across input intervals,
+sampling every output on the sub-grid, keeping the peaks (and where they were), the
+normal-force minima, and watching the switching functions; it stops at the first
+interval in which a switching function turns negative, leaving that interval to the
+Python code that locates the event and changes the phase. Conjugate modes are carried
+once (their outputs are twice the real part), so the loop runs over about half the modes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: Return codes of :func:`advance`.
+DONE, EVENT, IRREGULAR, DIVERGED = 0, 1, 2, 3
+
+
+@njit(cache=True, nogil=True)
+def advance(k0, k1, t, ax, ay, h, E, P1, P2, Bm, Cm, Du, off, Ssel, eta,
+            peak, ptime, best_k, best_j, best_eta, best_eta_next,
+            jx, jy, jpeak, jtime, normal_idx, min_normal, lim_idx, lim_val, last_y):  # pragma: no cover - compiled
+    """Advance from ``t[k0]`` towards ``t[k1]``; returns ``(code, k)``.
+
+    ``eta`` (reduced modal state) is updated in place: at ``t[k]`` for EVENT and
+    IRREGULAR (interval ``k`` not done), at ``t[k + 1]`` for DIVERGED, at ``t[k1]`` for DONE.
+    """
+    m, n_sub = E.shape
+    n_out = Cm.shape[0]
+    n_sw = Ssel.shape[0]
+    b0 = np.empty(m, dtype=np.complex128)
+    b1 = np.empty(m, dtype=np.complex128)
+    ej = np.empty(m, dtype=np.complex128)
+    y = np.empty(n_out)
+    for k in range(k0, k1):
+        hk = t[k + 1] - t[k]
+        if abs(hk - h) > 1e-9 * h:
+            return IRREGULAR, k
+        u0x, u0y = ax[k], ay[k]
+        sx, sy = (ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h
+        for i in range(m):
+            b0[i] = Bm[i, 0] * u0x + Bm[i, 1] * u0y + Bm[i, 2]
+            b1[i] = Bm[i, 0] * sx + Bm[i, 1] * sy
+        for j in range(n_sub):
+            tau = (j + 1) * h / n_sub
+            for i in range(m):
+                ej[i] = E[i, j] * eta[i] + P1[i, j] * b0[i] + P2[i, j] * b1[i]
+            ux, uy = u0x + sx * tau, u0y + sy * tau
+            for o in range(n_out):
+                acc = off[o] + Du[o, 0] * ux + Du[o, 1] * uy + Du[o, 2]
+                for i in range(m):
+                    acc += Cm[o, i].real * ej[i].real - Cm[o, i].imag * ej[i].imag
+                y[o] = acc
+            for r in range(n_sw):
+                g = 0.0
+                for o in range(n_out):
+                    g += Ssel[r, o] * y[o]
+                if g < 0.0:
+                    return EVENT, k
+            tt = t[k] + tau
+            for o in range(n_out):
+                a = abs(y[o])
+                if a > peak[o]:
+                    peak[o] = a
+                    ptime[o] = tt
+                    best_k[o] = k
+                    best_j[o] = j
+                    for i in range(m):
+                        best_eta[o, i] = eta[i]
+            for q in range(jx.shape[0]):
+                rr = np.hypot(y[jx[q]], y[jy[q]])
+                if rr > jpeak[q]:
+                    jpeak[q] = rr
+                    jtime[q] = tt
+            for q in range(normal_idx.shape[0]):
+                if y[normal_idx[q]] < min_normal[q]:
+                    min_normal[q] = y[normal_idx[q]]
+        for i in range(m):
+            eta[i] = ej[i]
+        for o in range(n_out):
+            last_y[o] = y[o]
+            if best_k[o] == k and best_j[o] == n_sub - 1:
+                for i in range(m):
+                    best_eta_next[o, i] = ej[i]
+        for q in range(lim_idx.shape[0]):
+            if not (abs(y[lim_idx[q, 0]]) <= lim_val[q] and abs(y[lim_idx[q, 1]]) <= lim_val[q]):
+                return DIVERGED, k
+        for o in range(n_out):
+            if not np.isfinite(y[o]):
+                return DIVERGED, k
+    return DONE, k1
+
+
+@njit(cache=True, nogil=True)
+def switch_at(x, lam, e0, c0, c1, sm, su, so, u0, slope):  # pragma: no cover - compiled
+    """One switching function at ``tau = x`` from the closed form on the reduced modes."""
+    acc = so + su[0] * (u0[0] + slope[0] * x) + su[1] * (u0[1] + slope[1] * x) + su[2]
+    for i in range(lam.shape[0]):
+        z = lam[i] * x
+        e = np.exp(z)
+        if abs(z) < 1e-3:
+            p1 = x * (1.0 + z / 2.0 + z * z / 6.0 + z * z * z / 24.0)
+            p2 = x * x * (0.5 + z / 6.0 + z * z / 24.0 + z * z * z / 120.0)
+        else:
+            p1 = (e - 1.0) / lam[i]
+            p2 = (e - 1.0 - z) / (lam[i] * lam[i])
+        eta = e * e0[i] + p1 * c0[i] + p2 * c1[i]
+        acc += sm[i].real * eta.real - sm[i].imag * eta.imag
+    return acc
+
+
+@njit(cache=True, nogil=True)
+def brent_root(a, b, fa, fb, xtol, lam, e0, c0, c1, sm, su, so, u0, slope):  # pragma: no cover - compiled
+    """Brent's method (zeroin) for a root of :func:`switch_at` in [a, b], fa fb <= 0."""
+    c, fc = a, fa
+    d = e = b - a
+    for _ in range(200):
+        if fb * fc > 0.0:
+            c, fc = a, fa
+            d = e = b - a
+        if abs(fc) < abs(fb):
+            a, b, c = b, c, b
+            fa, fb, fc = fb, fc, fb
+        tol = 2.0 * 2.2e-16 * abs(b) + 0.5 * xtol
+        m = 0.5 * (c - b)
+        if abs(m) <= tol or fb == 0.0:
+            return b
+        if abs(e) >= tol and abs(fa) > abs(fb):
+            s = fb / fa
+            if a == c:
+                p = 2.0 * m * s
+                q = 1.0 - s
+            else:
+                q0 = fa / fc
+                r = fb / fc
+                p = s * (2.0 * m * q0 * (q0 - r) - (b - a) * (r - 1.0))
+                q = (q0 - 1.0) * (r - 1.0) * (s - 1.0)
+            if p > 0.0:
+                q = -q
+            else:
+                p = -p
+            if 2.0 * p < min(3.0 * m * q - abs(tol * q), abs(e * q)):
+                e = d
+                d = p / q
+            else:
+                d = m
+                e = m
+        else:
+            d = m
+            e = m
+        a, fa = b, fb
+        if abs(d) > tol:
+            b += d
+        elif m > 0.0:
+            b += tol
+        else:
+            b -= tol
+        fb = switch_at(b, lam, e0, c0, c1, sm, su, so, u0, slope)
+    return b
+
+
+@njit(cache=True, nogil=True)
+def sample(tau, lam, e0, c0, c1, Cm, Du, off, u0, slope):  # pragma: no cover - compiled
+    """Outputs (channels x len(tau)) and the reduced modal states at the times ``tau``."""
+    m = lam.shape[0]
+    n_out = Cm.shape[0]
+    Y = np.empty((n_out, tau.shape[0]))
+    etas = np.empty((m, tau.shape[0]), dtype=np.complex128)
+    for j in range(tau.shape[0]):
+        x = tau[j]
+        for i in range(m):
+            z = lam[i] * x
+            e = np.exp(z)
+            if abs(z) < 1e-3:
+                p1 = x * (1.0 + z / 2.0 + z * z / 6.0 + z * z * z / 24.0)
+                p2 = x * x * (0.5 + z / 6.0 + z * z / 24.0 + z * z * z / 120.0)
+            else:
+                p1 = (e - 1.0) / lam[i]
+                p2 = (e - 1.0 - z) / (lam[i] * lam[i])
+            etas[i, j] = e * e0[i] + p1 * c0[i] + p2 * c1[i]
+        ux, uy = u0[0] + slope[0] * x, u0[1] + slope[1] * x
+        for o in range(n_out):
+            acc = off[o] + Du[o, 0] * ux + Du[o, 1] * uy + Du[o, 2]
+            for i in range(m):
+                acc += Cm[o, i].real * etas[i, j].real - Cm[o, i].imag * etas[i, j].imag
+            Y[o, j] = acc
+    return Y, etas
