@@ -13,10 +13,11 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
-## the main job on the embedded default case
+## the main job on the embedded default case: the paper's friction study (Figures 4-5)
 run: $(STAMP)
-	$(BIN)/rfbi eigen --rpm 500:3000 --out results/eigen-rotor.parquet --campbell results/campbell-rotor.csv
-	$(BIN)/rfbi run --out results/peaks.json
+	$(BIN)/rfbi sweep studies/friction.yaml --out results/friction
+	$(BIN)/rfbi show results/friction --rows building.period --columns configuration
+	$(BIN)/rfbi eigen --rpm 500:3000 --out results/eigen-rotor.parquet --campbell results/campbell-rotor.csv --quiet
 
 ## the default (fast) test suite
 test: $(STAMP)

@@ -186,3 +186,20 @@ def sample(tau, lam, e0, c0, c1, Cm, Du, off, u0, slope):  # pragma: no cover - 
                 acc += Cm[o, i].real * etas[i, j].real - Cm[o, i].imag * etas[i, j].imag
             Y[o, j] = acc
     return Y, etas
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) every kernel, e.g. before forking workers."""
+    c = np.zeros(1, dtype=np.complex128)
+    z2 = np.zeros((1, 1), dtype=np.complex128)
+    r3 = np.zeros(3)
+    t = np.array([0.0, 1.0])
+    a = np.zeros(2)
+    i0 = np.zeros(0, dtype=np.int64)
+    advance(0, 1, t, a, a, 1.0, z2, z2, z2, np.zeros((1, 3), dtype=np.complex128), z2, np.zeros((1, 3)),
+            np.zeros(1), np.zeros((0, 1)), c.copy(), np.zeros(1), np.zeros(1), np.full(1, -1), np.zeros(1, dtype=np.int64),
+            z2.copy(), z2.copy(), i0, i0, np.zeros(0), np.zeros(0), i0, np.zeros(0), np.zeros((0, 2), dtype=np.int64),
+            np.zeros(0), np.zeros(1))
+    switch_at(0.5, c + 1j, c, c, c, c, r3, 0.0, r3, r3)
+    brent_root(0.0, 1.0, -1.0, 1.0, 1e-9, c + 1j, c, c, c, c, r3, 0.0, r3, r3)
+    sample(np.array([0.5]), c + 1j, c, c, c, z2, np.zeros((1, 3)), np.zeros(1), r3, r3)

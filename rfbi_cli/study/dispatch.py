@@ -94,6 +94,10 @@ class ProcessExecutor:
         self.jobs = jobs or os.cpu_count() or 1
         method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
         self.ctx = mp.get_context(method)
+        if method == "fork":
+            from ..solve.kernels import warm_up
+
+            warm_up()  # compiled once here, inherited by every worker
         self.workers: list[_Worker] = []
 
     def run(self, tasks: Iterable[UnitTask]) -> Iterator[tuple[UnitTask, Row]]:
