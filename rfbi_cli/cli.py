@@ -330,7 +330,9 @@ def _json_clean(obj):
 def main() -> None:
     """Console entry point: runs the app; bad input is one line and exit code 2."""
     try:
-        app(standalone_mode=False)
+        code = app(standalone_mode=False)  # click returns the code of a typer.Exit here
+        if isinstance(code, int) and code:
+            sys.exit(code)
     except InputError as exc:
         typer.echo(f"rfbi: error: {exc}", err=True)
         sys.exit(2)

@@ -6,7 +6,7 @@ This is what ``rfbi run`` calls, and what a sweep's worker will call for each ca
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import MutableMapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -95,6 +95,16 @@ PEAK_COLUMNS = [
 ]
 
 
+def _system_key(cfg: Config, configuration: str) -> str:
+    """What a coupled system depends on: everything but the excitation and the solver."""
+    from .study.ids import digest
+
+    dump = cfg.model_dump(mode="json")
+    dump.pop("excitation")
+    dump.pop("solver")
+    return digest({"configuration": configuration, "config": dump})
+
+
 def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float) -> dict:
     """The peak table's row (MODEL.md section 7): names with units, see the README."""
     pk, fin = res.peaks, res.final
@@ -147,8 +157,14 @@ def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float)
 
 def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS), *, history: bool = False,
              excitation: Excitation | None = None, parts: Parts | None = None,
-             base_dir: Path | None = None, time_limit: float | None = None) -> list[CaseResult]:
-    """Run every configuration of one case and return their peaks."""
+             base_dir: Path | None = None, time_limit: float | None = None,
+             system_cache: "MutableMapping | None" = None) -> list[CaseResult]:
+    """Run every configuration of one case and return their peaks.
+
+    ``system_cache`` (a mapping owned by the caller, e.g. a sweep's worker) keeps the
+    coupled systems, with their per-phase decompositions, of cases whose machine,
+    building, isolators and speed are the same (a sweep over the record's scale, say).
+    """
     for c in configurations:
         if c not in CONFIGURATIONS:
             raise InputError(f"expected one of {', '.join(CONFIGURATIONS)}, got {c!r}", "--configuration")
@@ -164,7 +180,14 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
     out = []
     with one_blas_thread():
         for conf in configurations:
-            system = assemble(parts, conf, omega)
+            system = None
+            if system_cache is not None:
+                key = _system_key(cfg, conf)
+                system = system_cache.get(key)
+            if system is None:
+                system = assemble(parts, conf, omega)
+                if system_cache is not None:
+                    system_cache[key] = system
             t0 = time.perf_counter()
             res = method.solve(system, exc)
             wall = time.perf_counter() - t0

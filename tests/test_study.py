@@ -157,6 +157,22 @@ def test_resume_after_kill_equals_an_uninterrupted_run(tmp_path):
     assert len(list(out.glob("part-*.parquet"))) == 1  # compacted
 
 
+def test_ctrl_c_stops_cleanly_with_a_readable_table(tmp_path):
+    f = write_study(tmp_path, SMALL.replace("duration: 2.0", "duration: 12.0"))
+    out = tmp_path / "res"
+    proc = subprocess.Popen([sys.executable, "-m", "rfbi_cli", "sweep", str(f), "--out", str(out), "--jobs", "1"],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(out.glob("part-*.parquet")):
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C sends to the terminal's process group
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    frame = ResultStore(out).read()
+    assert 0 < len(frame) < 12 and (frame["status"] == "ok").all()
+
+
 def test_failures_are_recorded_and_the_study_goes_on(tmp_path, monkeypatch):
     text = """\
 name: faults

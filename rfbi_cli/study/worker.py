@@ -35,6 +35,11 @@ class UnitTask:
     base_dir: str | None = None
 
 
+#: Coupled systems (with their phase decompositions) this process has built, by what
+#: they depend on: cases that share a machine, building and isolators share them.
+_SYSTEMS: dict = {}
+
+
 @lru_cache(maxsize=8)
 def _excitation(excitation_json: str, base_dir: str | None):
     from ..config import Config
@@ -80,7 +85,9 @@ def run_unit(task: UnitTask) -> dict[str, Any]:
         cfg = Config.model_validate(dump)
         exc = _excitation(json.dumps(dump["excitation"], sort_keys=True), task.base_dir)
         cases = run_case(cfg, [task.configuration], history=task.history_path is not None, excitation=exc,
-                         time_limit=task.time_limit)
+                         time_limit=task.time_limit, system_cache=_SYSTEMS)
+        while len(_SYSTEMS) > 16:  # least recently added first
+            _SYSTEMS.pop(next(iter(_SYSTEMS)))
         row = cases[0].row
         if task.history_path is not None:
             from ..tables import write_table
