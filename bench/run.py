@@ -22,7 +22,6 @@ import json
 import math
 import os
 import platform
-import resource
 import shutil
 import statistics
 import subprocess
@@ -104,6 +103,20 @@ def fit_exponent(x: list[float], y: list[float]) -> dict[str, float]:
     ss = float(np.sum((ly - ly.mean()) ** 2))
     r2 = 1.0 - float(np.sum(resid ** 2)) / ss if ss > 0 else 1.0
     return {"exponent": float(p), "prefactor": float(math.exp(c)), "r2": r2}
+
+
+def local_exponents(x: list[float], y: list[float]) -> list[float]:
+    """Slopes of log y against log x between consecutive points (the large-size end is the asymptote)."""
+    return [math.log(y[i + 1] / y[i]) / math.log(x[i + 1] / x[i]) for i in range(len(x) - 1)]
+
+
+def fit_affine(x: list[float], y: list[float]) -> dict[str, float]:
+    """Least squares of y = a + b x: a fixed cost, b the cost per unit of x, and R^2."""
+    b, a = np.polyfit(np.asarray(x, float), np.asarray(y, float), 1)
+    yy = np.asarray(y, float)
+    resid = yy - (a + b * np.asarray(x, float))
+    ss = float(np.sum((yy - yy.mean()) ** 2))
+    return {"fixed": float(a), "per_unit": float(b), "r2": 1.0 - float(np.sum(resid ** 2)) / ss if ss > 0 else 1.0}
 
 
 def clean(obj: Any) -> Any:
@@ -297,9 +310,10 @@ def section_duration(ctx: "Context") -> dict[str, Any]:
     rows = _scaling(ctx, cases, "duration_s", lambda c, data, s: float(data[1].duration))
     for r in rows:
         r["time_per_record_second_s"] = r["time_s"]["median"] / r["duration_s"]
-    fit = fit_exponent([r["duration_s"] for r in rows], [r["time_s"]["median"] for r in rows])
+    x, t = [r["duration_s"] for r in rows], [r["time_s"]["median"] for r in rows]
     return {"what": f"{FULL}, T_s 0.2 s, mu 0.1, El Centro x+y; exact, fresh system per repeat",
-            "points": rows, "fit": fit}
+            "points": rows, "fit": fit_exponent(x, t), "local_exponents": local_exponents(x, t),
+            "fit_affine": fit_affine(x, t)}
 
 
 def section_elements(ctx: "Context") -> dict[str, Any]:
@@ -319,7 +333,8 @@ def section_elements(ctx: "Context") -> dict[str, Any]:
             "duration_s": duration or 20.0, "points": rows,
             "fit_rotor_dof": fit_exponent([r["rotor_dof"] for r in rows], t),
             "fit_system_dof": fit_exponent([r["n_dof"] for r in rows], t),
-            "fit_elements": fit_exponent([r["n_elements"] for r in rows], t)}
+            "fit_elements": fit_exponent([r["n_elements"] for r in rows], t),
+            "local_exponents_rotor_dof": local_exponents([r["rotor_dof"] for r in rows], t)}
 
 
 def write_study(path: Path, name: str, grid_yaml: str, configurations: str, set_yaml: str = "") -> Path:
@@ -442,21 +457,25 @@ import rfbi_cli
 from rfbi_cli.config import load_config
 from rfbi_cli.run import run_case
 
-def rss_mb():
+def status():
+    out = {}
     for line in open("/proc/self/status"):
-        if line.startswith("VmRSS:"):
-            return int(line.split()[1]) / 1024.0
-    return None
+        if line.startswith(("VmRSS:", "VmHWM:")):
+            k, v = line.split()[:2]
+            out[k[:-1]] = int(v) / 1024.0
+    return out
 
 method = sys.argv[1]
 cfg = load_config(sets=[f"solver.method={method}"])
-base = rss_mb()
+base = status()
 t0 = time.perf_counter()
 res = run_case(cfg, ["rotor-rfbi-structure-rfbi"])
 wall = time.perf_counter() - t0
+end = status()
 print(json.dumps({"method": method, "status": res[0].row["status"], "wall_s": wall,
-                  "rss_after_imports_mb": base, "rss_end_mb": rss_mb(),
-                  "maxrss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}))
+                  "rss_after_imports_mb": base.get("VmRSS"), "rss_end_mb": end.get("VmRSS"),
+                  "peak_mb": end.get("VmHWM"),
+                  "ru_maxrss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}))
 """
 
 
@@ -465,23 +484,23 @@ def section_memory_worker(ctx: "Context") -> dict[str, Any]:
     out = {}
     for method in ("exact", "newmark"):
         log(f"memory: one full case ({method}) in a subprocess")
-        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         p = subprocess.run([sys.executable, "-c", WORKER_SCRIPT, method], cwd=ROOT, env=sub_env(),
                            capture_output=True, text=True)
         if p.returncode != 0:
             raise RuntimeError(f"worker script exited {p.returncode}: {p.stderr.strip()[-500:]}")
-        row = json.loads(p.stdout.strip().splitlines()[-1])
-        after = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-        row["rusage_children_maxrss_mb"] = after / 1024.0 if after > before else None
-        out[method] = row
+        out[method] = json.loads(p.stdout.strip().splitlines()[-1])
     return {"what": "one rotor-rfbi-structure-rfbi case of the default config (run_case) in a fresh "
-                    "interpreter; ru_maxrss(RUSAGE_SELF) at its end [MB]",
-            "peak_mb": out["exact"]["maxrss_mb"], "methods": out}
+                    "interpreter; peak_mb = VmHWM of /proc/self/status at its end [MB]. ru_maxrss is kept "
+                    "for reference only: on Linux it carries the parent's RSS over fork/vfork + exec, so "
+                    "it can report the benchmark process's size instead of the child's",
+            "peak_mb": out["exact"]["peak_mb"],  # the default integrator's worker
+            "methods": out}
 
 
 # --- memory across a 10,000-case sweep
 
 def _proc_status(pid: int) -> dict[str, float] | None:
+    """VmRSS and VmHWM of a process [MB], and its Pss (shared pages split among their users)."""
     try:
         with open(f"/proc/{pid}/status") as f:
             vals = {}
@@ -489,9 +508,17 @@ def _proc_status(pid: int) -> dict[str, float] | None:
                 if line.startswith(("VmRSS:", "VmHWM:")):
                     k, v = line.split()[:2]
                     vals[k[:-1]] = int(v) / 1024.0
-            return vals
     except (FileNotFoundError, ProcessLookupError, PermissionError):
         return None
+    try:
+        with open(f"/proc/{pid}/smaps_rollup") as f:
+            for line in f:
+                if line.startswith("Pss:"):
+                    vals["Pss"] = int(line.split()[1]) / 1024.0
+                    break
+    except (FileNotFoundError, ProcessLookupError, PermissionError):
+        pass
+    return vals
 
 
 def _children(pid: int) -> list[int]:
@@ -582,7 +609,9 @@ def section_memory_sweep(ctx: "Context", n_cases: int = 10_000, jobs: int = 2) -
                     worker_hwm[k] = max(worker_hwm.get(k, 0.0), v.get("VmHWM", 0.0))
                 samples.append({"t": time.perf_counter() - t0, "rows": count(),
                                 "dispatcher_mb": d.get("VmRSS"), "dispatcher_hwm_mb": d.get("VmHWM"),
-                                "workers_mb": [v.get("VmRSS") for v in kids.values()]})
+                                "dispatcher_pss_mb": d.get("Pss"),
+                                "workers_mb": [v.get("VmRSS") for v in kids.values()],
+                                "workers_pss_mb": [v.get("Pss") for v in kids.values()]})
                 stop.wait(0.5)
 
         th = threading.Thread(target=sample, daemon=True)
@@ -605,8 +634,10 @@ def section_memory_sweep(ctx: "Context", n_cases: int = 10_000, jobs: int = 2) -
             if pick is None:
                 return None
             w = [x for x in pick["workers_mb"] if x]
+            wp = [x for x in pick["workers_pss_mb"] if x]
             return {"fraction": frac, "t": pick["t"], "rows": pick["rows"], "dispatcher_mb": pick["dispatcher_mb"],
-                    "workers_max_mb": max(w) if w else None, "workers_sum_mb": sum(w) if w else None}
+                    "workers_max_mb": max(w) if w else None, "workers_sum_mb": sum(w) if w else None,
+                    "total_pss_mb": (sum(wp) + (pick["dispatcher_pss_mb"] or 0.0)) if wp else None}
 
         points = [at(f) for f in (0.1, 0.5, 1.0)]
 
@@ -784,36 +815,46 @@ def _fmt(v: Any, unit: str = "") -> str:
 
 
 def table(results: dict[str, Any]) -> str:
-    sec = results.get("sections", {})
     out: list[str] = []
+    sec = {}
+    for name, v in results.get("sections", {}).items():
+        if "error" in v or "skipped" in v:
+            out.append(f"section {name}: {'ERROR ' + v['error'] if 'error' in v else 'skipped: ' + v['skipped']}")
+        else:
+            sec[name] = v
     cases = _get(sec, "cases", "cases", default=[])
     acc = {c["case"]: c for c in _get(sec, "accuracy", "cases", default=[])}
     if cases:
         out.append("Per case (El Centro x+y 20 s; median of fresh cases; errors vs converged reference)")
-        out.append(f"  {'case':38s} {'exact':>9s} {'reused':>9s} {'newmark':>9s} {'ratio':>7s} "
+        out.append(f"  {'case':42s} {'exact':>9s} {'reused':>9s} {'newmark':>9s} {'ratio':>7s} "
                    f"{'err exact':>10s} {'err nmk':>10s} {'events':>6s}")
         for c in cases:
             a = acc.get(c["case"], {})
             ee, en = _get(a, "exact", "max_rel"), _get(a, "newmark", "max_rel")
-            out.append(f"  {c['case']:38s} {c['exact']['fresh_s']['median'] * 1e3:7.1f}ms "
+            out.append(f"  {c['case']:42s} {c['exact']['fresh_s']['median'] * 1e3:7.1f}ms "
                        f"{c['exact']['reused_s']['median'] * 1e3:7.1f}ms {c['newmark']['fresh_s']['median'] * 1e3:7.0f}ms "
                        f"{c['ratio_newmark_over_exact']:6.1f}x {_fmt(None if ee is None else ee * 100, '%'):>10s} "
                        f"{_fmt(None if en is None else en * 100, '%'):>10s} {c['exact']['events']:6d}")
     elif acc:
         out.append("Accuracy (max relative peak error vs converged reference)")
         for name, a in acc.items():
-            out.append(f"  {name:38s} exact {_fmt(a['exact']['max_rel'] * 100, '%')}  "
+            out.append(f"  {name:42s} exact {_fmt(a['exact']['max_rel'] * 100, '%')}  "
                        f"newmark {_fmt(a['newmark']['max_rel'] * 100, '%')}")
     d = sec.get("duration")
     if d:
         pts = ", ".join(f"{p['duration_s']:g}s: {p['time_s']['median'] * 1e3:.0f} ms" for p in d["points"])
-        out.append(f"Duration scaling: {pts}; exponent {d['fit']['exponent']:.2f}")
+        aff = d.get("fit_affine", {})
+        out.append(f"Duration scaling: {pts}; exponent {d['fit']['exponent']:.2f} (between points: "
+                   + ", ".join(f"{v:.2f}" for v in d.get("local_exponents", []))
+                   + f"); affine fit {aff.get('fixed', float('nan')) * 1e3:.0f} ms + "
+                   f"{aff.get('per_unit', float('nan')) * 1e3:.1f} ms per record second")
     e = sec.get("elements")
     if e:
         pts = ", ".join(f"{p['n_elements']} el ({p['rotor_dof']} DOF): {p['time_s']['median'] * 1e3:.0f} ms"
                         for p in e["points"])
         out.append(f"Rotor scaling ({e['duration_s']:g} s): {pts}; exponent vs rotor DOF "
-                   f"{e['fit_rotor_dof']['exponent']:.2f}")
+                   f"{e['fit_rotor_dof']['exponent']:.2f} (between points: "
+                   + ", ".join(f"{v:.2f}" for v in e.get("local_exponents_rotor_dof", [])) + ")")
     s = sec.get("sweep")
     if s:
         out.append(f"Sweep throughput ({s['cases']} cases, {s['runs']} runs): jobs 1 {s['jobs_1']['runs_per_s']:.2f} "
@@ -831,7 +872,7 @@ def table(results: dict[str, Any]) -> str:
     m = sec.get("memory_worker")
     if m:
         out.append("Worker memory (one full case): " + ", ".join(
-            f"{k} {v['maxrss_mb']:.0f} MB (after imports {v['rss_after_imports_mb']:.0f} MB)"
+            f"{k} {v['peak_mb']:.0f} MB (after imports {v['rss_after_imports_mb']:.0f} MB)"
             for k, v in m["methods"].items()))
     ms = sec.get("memory_sweep")
     if ms and "at" in ms:

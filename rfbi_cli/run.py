@@ -158,12 +158,15 @@ def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float)
 def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS), *, history: bool = False,
              excitation: Excitation | None = None, parts: Parts | None = None,
              base_dir: Path | None = None, time_limit: float | None = None,
-             system_cache: "MutableMapping | None" = None) -> list[CaseResult]:
+             system_cache: "MutableMapping | None" = None,
+             phase_cache: "MutableMapping | None" = None) -> list[CaseResult]:
     """Run every configuration of one case and return their peaks.
 
     ``system_cache`` (a mapping owned by the caller, e.g. a sweep's worker) keeps the
     coupled systems, with their per-phase decompositions, of cases whose machine,
-    building, isolators and speed are the same (a sweep over the record's scale, say).
+    building, isolators and speed are the same (a sweep over the record's scale, say);
+    ``phase_cache`` lends the exact integrator the decomposition of any phase it has met
+    with the same matrices in another case.
     """
     for c in configurations:
         if c not in CONFIGURATIONS:
@@ -176,6 +179,8 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
 
         opts = replace(opts, time_limit=time_limit)
     method = METHODS[cfg.solver.method](opts)
+    if phase_cache is not None and hasattr(method, "shared_phases"):
+        method.shared_phases = phase_cache
     omega = speed_rad_s(cfg.machine.speed_rpm)
     out = []
     with one_blas_thread():

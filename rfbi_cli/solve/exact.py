@@ -23,7 +23,9 @@ cached by phase and step length, so the inner loop does no per-DOF Python work.
 
 from __future__ import annotations
 
+import hashlib
 import time
+from collections.abc import MutableMapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -117,8 +119,30 @@ class ModalPhase:
         return self.grids[key]
 
     @classmethod
-    def build(cls, system, key: tuple[int, ...]) -> "ModalPhase":
+    def build(cls, system, key: tuple[int, ...], shared: "MutableMapping | None" = None) -> "ModalPhase":
+        """Diagonalise a phase. ``shared`` (keyed by the phase's matrices) lends the
+        decomposition of an identical phase met in another case: the all-stick phase of
+        every friction coefficient, say."""
         ph = system.phase(key)
+        content = None
+        if shared is not None:
+            Cx, Du, Cs = ph.output_maps(system)
+            h = hashlib.sha1()
+            for a in (ph.A, ph.B, Cx, Du, Cs, ph.free):
+                h.update(np.ascontiguousarray(a).tobytes())
+                h.update(str(a.shape).encode())
+            content = h.hexdigest()
+            if content in shared:
+                return shared[content]
+        out = cls._decompose(system, key, ph)
+        if shared is not None:
+            shared[content] = out
+            while len(shared) > 64:
+                shared.pop(next(iter(shared)))
+        return out
+
+    @classmethod
+    def _decompose(cls, system, key: tuple[int, ...], ph) -> "ModalPhase":
         if ph.A.size == 0:  # nothing moves relative to the ground in this phase
             lam, V, Vinv = np.zeros(0, complex), np.zeros((0, 0), complex), np.zeros((0, 0), complex)
         else:
@@ -172,8 +196,9 @@ class Exact:
 
     name = "exact"
 
-    def __init__(self, options: SolverOptions):
+    def __init__(self, options: SolverOptions, shared_phases: "MutableMapping | None" = None):
         self.options = options
+        self.shared_phases = shared_phases
 
     # ------------------------------------------------------------------ helpers
     def _substeps(self, h: float) -> int:
@@ -233,7 +258,7 @@ class _Run:
 
     def mp(self, key: tuple[int, ...]) -> ModalPhase:
         if key not in self.modal:
-            self.modal[key] = ModalPhase.build(self.sys, key)
+            self.modal[key] = ModalPhase.build(self.sys, key, self.method.shared_phases)
         return self.modal[key]
 
     # ------------------------------------------------------------------ state maps

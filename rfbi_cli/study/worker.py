@@ -38,6 +38,8 @@ class UnitTask:
 #: Coupled systems (with their phase decompositions) this process has built, by what
 #: they depend on: cases that share a machine, building and isolators share them.
 _SYSTEMS: dict = {}
+#: Phase decompositions by the phase's matrices (shared across cases that differ elsewhere).
+_PHASES: dict = {}
 
 
 @lru_cache(maxsize=8)
@@ -85,7 +87,7 @@ def run_unit(task: UnitTask) -> dict[str, Any]:
         cfg = Config.model_validate(dump)
         exc = _excitation(json.dumps(dump["excitation"], sort_keys=True), task.base_dir)
         cases = run_case(cfg, [task.configuration], history=task.history_path is not None, excitation=exc,
-                         time_limit=task.time_limit, system_cache=_SYSTEMS)
+                         time_limit=task.time_limit, system_cache=_SYSTEMS, phase_cache=_PHASES)
         while len(_SYSTEMS) > 16:  # least recently added first
             _SYSTEMS.pop(next(iter(_SYSTEMS)))
         row = cases[0].row
