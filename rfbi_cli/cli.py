@@ -351,3 +351,7 @@ def main() -> None:
             exc.show()
             sys.exit(exc.exit_code)
         raise
+
+
+# Commands that live in their own modules register themselves on ``app``.
+from . import cli_ci, cli_report  # noqa: E402,F401

@@ -1,0 +1,1 @@
+"""CLI commands for batch jobs in CI (``rfbi merge``, ``rfbi check``)."""

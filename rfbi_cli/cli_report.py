@@ -1,0 +1,1 @@
+"""CLI commands for pictures and the paper's reproduction (``rfbi plot``, ``rfbi report``)."""
