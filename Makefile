@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install run test test-slow clean
+.PHONY: install run test test-slow bench clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -26,6 +26,10 @@ test: $(STAMP)
 ## every test, the slow studies included
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+## the benchmark suite (several minutes; writes bench/results.json)
+bench: $(STAMP)
+	$(BIN)/python bench/run.py
 
 clean:
 	rm -rf $(VENV) results .pytest_cache
