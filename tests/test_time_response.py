@@ -293,3 +293,11 @@ def test_compiled_inner_loop_equals_the_python_one(elcentro5):
     for name, v in slow.final.items():
         assert fast.final[name] == pytest.approx(v, rel=1e-6, abs=1e-9), name
     assert {k: c.total for k, c in fast.transitions.items()} == {k: c.total for k, c in slow.transitions.items()}
+
+
+def test_time_limit_ends_a_run_as_timeout(elcentro5):
+    cfg = load_config()
+    for compiled in (True, False):
+        res, _ = peaks_of(cfg, "rotor-rfbi-structure-rfbi", elcentro5, time_limit=1e-6, compiled=compiled)
+        assert res.status == "timeout" and "time limit" in res.message
+        assert res.t_end < elcentro5.t[-1]

@@ -33,9 +33,11 @@ import scipy.linalg as sla
 from scipy.optimize import brentq
 
 from . import register
+
+#: Return codes of the compiled kernel (kept here so that numba loads only when a run starts).
+DONE, EVENT, IRREGULAR, DIVERGED = 0, 1, 2, 3
 from ..isolator import FREE, SLIP_NEG, SLIP_POS, STICK, next_phase, slip_direction
 from ..system import G
-from .kernels import DIVERGED, DONE, IRREGULAR, advance, brent_root, sample, switch_at
 from .base import Excitation, HistoryBuffer, PeakTracker, SolveResult, SolverOptions, TransitionCounter
 
 #: Below this |lambda tau| the phi functions use their Taylor series (no cancellation).
@@ -479,6 +481,8 @@ class _Run:
         before = self.tracker.peak.copy()
         mins = np.array([self.min_normal[n] for n in self.iso_names])
         last = self.last_Y.copy()
+        from .kernels import advance
+
         code, kr = advance(k, k_stop, t, ax, ay, h, e, p1, p2, m.Bm_red, m.Cm_red, m.Du, self.off,
                            self.ssel(self.key), eta, self.tracker.peak, self.tracker.time, best_k, best_j,
                            best_eta, best_next, self._jx, self._jy, self.tracker.journal_peak,
@@ -556,6 +560,8 @@ class _Run:
                 tau = np.append(t_k + h * np.arange(j0, n_sub) / n_sub - t0, t_end - t0)
                 tau = tau[tau > 0]
             if self.opts.compiled:
+                from .kernels import sample
+
                 Y, eta_red = sample(tau, m.lam[m.red], eta0[m.red], b0[m.red], b1[m.red], m.Cm_red, m.Du, off, u0, slope)
                 eta_end = lambda: m.expand(eta_red[:, -1])  # noqa: E731
             else:
@@ -612,6 +618,7 @@ class _Run:
         lam = m.lam[m.red]
         e0, c0, c1 = eta0[m.red], b0[m.red], b1[m.red]
         args = (lam, e0, c0, c1, sm, su, so, u0, slope)
+        from .kernels import brent_root, switch_at
 
         def g(x: float) -> float:
             return switch_at(x, *args)

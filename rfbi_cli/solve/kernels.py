@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-#: Return codes of :func:`advance`.
+#: Return codes of :func:`advance` (the same as in :mod:`.exact`).
 DONE, EVENT, IRREGULAR, DIVERGED = 0, 1, 2, 3
 
 
