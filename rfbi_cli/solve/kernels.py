@@ -93,18 +93,22 @@ def advance(k0, k1, t, ax, ay, h, E, P1, P2, Bm, Cm, Du, off, Ssel, eta,
 
 
 @njit(cache=True, nogil=True)
+def _phi(lam, x):  # pragma: no cover - compiled
+    """``e^{lam x}``, phi1 and phi2 of one mode (Taylor series where lam x is small)."""
+    z = lam * x
+    e = np.exp(z)
+    if abs(z) < 1e-3:
+        return (e, x * (1.0 + z / 2.0 + z * z / 6.0 + z * z * z / 24.0),
+                x * x * (0.5 + z / 6.0 + z * z / 24.0 + z * z * z / 120.0))
+    return e, (e - 1.0) / lam, (e - 1.0 - z) / (lam * lam)
+
+
+@njit(cache=True, nogil=True)
 def switch_at(x, lam, e0, c0, c1, sm, su, so, u0, slope):  # pragma: no cover - compiled
     """One switching function at ``tau = x`` from the closed form on the reduced modes."""
     acc = so + su[0] * (u0[0] + slope[0] * x) + su[1] * (u0[1] + slope[1] * x) + su[2]
     for i in range(lam.shape[0]):
-        z = lam[i] * x
-        e = np.exp(z)
-        if abs(z) < 1e-3:
-            p1 = x * (1.0 + z / 2.0 + z * z / 6.0 + z * z * z / 24.0)
-            p2 = x * x * (0.5 + z / 6.0 + z * z / 24.0 + z * z * z / 120.0)
-        else:
-            p1 = (e - 1.0) / lam[i]
-            p2 = (e - 1.0 - z) / (lam[i] * lam[i])
+        e, p1, p2 = _phi(lam[i], x)
         eta = e * e0[i] + p1 * c0[i] + p2 * c1[i]
         acc += sm[i].real * eta.real - sm[i].imag * eta.imag
     return acc
@@ -170,14 +174,7 @@ def sample(tau, lam, e0, c0, c1, Cm, Du, off, u0, slope):  # pragma: no cover - 
     for j in range(tau.shape[0]):
         x = tau[j]
         for i in range(m):
-            z = lam[i] * x
-            e = np.exp(z)
-            if abs(z) < 1e-3:
-                p1 = x * (1.0 + z / 2.0 + z * z / 6.0 + z * z * z / 24.0)
-                p2 = x * x * (0.5 + z / 6.0 + z * z / 24.0 + z * z * z / 120.0)
-            else:
-                p1 = (e - 1.0) / lam[i]
-                p2 = (e - 1.0 - z) / (lam[i] * lam[i])
+            e, p1, p2 = _phi(lam[i], x)
             etas[i, j] = e * e0[i] + p1 * c0[i] + p2 * c1[i]
         ux, uy = u0[0] + slope[0] * x, u0[1] + slope[1] * x
         for o in range(n_out):
