@@ -4,16 +4,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from . import __version__
 from .build import build_rotor
 from .config import Config
 from .eigen import EigenModel, EigenResult, analyse, rotor_model
 from .errors import InputError
-from .tables import write_table
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Models ``rfbi eigen --configuration`` accepts.
 EIGEN_CONFIGURATIONS = ("rotor", "fixed", "rotor-structure-rfbi", "rotor-rfbi-structure", "rotor-rfbi-structure-rfbi")
@@ -52,12 +54,14 @@ class EigenReport:
             "config": self.config.model_dump(mode="json"),
         }
 
-    def modes_frame(self) -> pd.DataFrame:
+    def modes_frame(self) -> "pd.DataFrame":
+        import pandas as pd
+
         frame = pd.DataFrame(self.result.rows())
         frame.insert(0, "configuration", self.configuration)
         return frame
 
-    def campbell_frame(self) -> pd.DataFrame:
+    def campbell_frame(self) -> "pd.DataFrame":
         """One row per speed: every mode's whirl frequency [Hz] and the 1X line."""
         r = self.result
         n = min(len(m.eigenvalues) for m in r.modes)
@@ -66,12 +70,18 @@ class EigenReport:
             data[f"mode_{k + 1}_hz"] = np.array([m.damped_frequency_rad_s[k] for m in r.modes]) / (2 * np.pi)
             data[f"mode_{k + 1}_whirl"] = np.array([m.whirl[k] for m in r.modes])
         data["max_real_part"] = r.max_real
+        import pandas as pd
+
         return pd.DataFrame(data)
 
     def write_modes(self, path: Path) -> Path:
+        from .tables import write_table
+
         return write_table(self.modes_frame(), path, self.metadata())
 
     def write_campbell(self, path: Path) -> Path:
+        from .tables import write_table
+
         return write_table(self.campbell_frame(), path, self.metadata())
 
     def summary(self) -> str:
