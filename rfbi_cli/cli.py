@@ -83,6 +83,7 @@ def eigen(
     campbell: Annotated[Optional[Path], typer.Option(help="Write the Campbell table, one column per mode (.parquet or .csv).")] = None,
     show: Annotated[int, typer.Option(help="Modes per speed to print.")] = 6,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print only the threshold summary.")] = False,
+    summary_json: Annotated[Optional[Path], typer.Option("--summary-json", help="Write a JSON summary (threshold speed and status) for CI.")] = None,
 ) -> None:
     """Eigenvalues, whirl, Campbell data and the threshold speed of instability.
 
@@ -93,10 +94,15 @@ def eigen(
       rfbi eigen --rpm 500:3000:25 --out modes.parquet --campbell campbell.csv
 
       rfbi eigen --rpm 880,1200,2300 --set machine.bearing_stiffness_scale=0.01
+
+      rfbi eigen --rpm 500:3000 --quiet --summary-json eigen.json
     """
+    import time
+
     from .config import load_config
     from .eigen_run import run_eigen
 
+    t0 = time.perf_counter()
     cfg = load_config(config or [], set_ or [])
     speeds = parse_rpm(rpm)
     report = run_eigen(cfg, speeds, configuration, modes)
@@ -107,6 +113,10 @@ def eigen(
     if not quiet:
         typer.echo(report.text(show))
     typer.echo(report.summary())
+    if summary_json is not None:
+        from .cli_ci import write_eigen_summary
+
+        write_eigen_summary(summary_json, report, time.perf_counter() - t0)
 
 
 @app.command()
@@ -198,17 +208,22 @@ def validate(study: Annotated[Path, typer.Argument(help="Study YAML file.")]) ->
 @app.command()
 def sweep(
     study: Annotated[Path, typer.Argument(help="Study YAML file.")],
-    out: Annotated[Optional[Path], typer.Option(help="Results directory (default: results/<study name>).")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="Results directory (default: results/<study name>, results/<name>-shard-K-of-N with --shard).")] = None,
     jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", help="Worker processes (default: the machine's cores).")] = None,
     executor: Annotated[str, typer.Option(help="process (local pool) or dask.")] = "process",
     scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address, tcp://HOST:PORT (with --executor dask).")] = None,
     force: Annotated[bool, typer.Option("--force", help="Rerun every case, even those already in the table.")] = False,
     dry_run: Annotated[bool, typer.Option("--dry-run", help="List the cases and stop.")] = False,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar, no check report.")] = False,
+    shard: Annotated[Optional[str], typer.Option(help="Run only the K-th of N disjoint slices of the runs (K/N, 1-based), balanced by expected cost.")] = None,
+    summary_json: Annotated[Optional[Path], typer.Option("--summary-json", help="Write a JSON summary (counts, wall time, worst peaks, verdicts).")] = None,
+    allow_failures: Annotated[bool, typer.Option("--allow-failures", help="Exit 0 even when cases failed (gates still count).")] = False,
+    progress: Annotated[bool, typer.Option("--progress", help="Show the progress bar even off a terminal or under CI.")] = False,
 ) -> None:
     """Run a parametric study; its peaks land in a Parquet dataset directory.
 
-    Reruns resume: only cases missing from the table, or failed, run again.
+    Reruns resume: only cases missing from the table, or failed, run again. The study's
+    `checks:` are applied to the table at the end (exit 1 when one fails).
 
     Examples:
 
@@ -216,29 +231,40 @@ def sweep(
 
       rfbi sweep studies/friction.yaml --dry-run
 
+      rfbi sweep studies/friction.yaml --shard 2/4 --summary-json shard-2.json
+
       rfbi sweep studies/mass_ratio.yaml --executor dask --scheduler tcp://10.0.0.5:8786
     """
+    from .cli_ci import progress_wanted, sweep_outcome
+    from .study.shard import parse_shard
     from .study.sweep import plan, run_sweep
 
+    part = parse_shard(shard) if shard is not None else None
     st = _study(study)
-    out_dir = out or Path("results") / st.name
+    default = st.name if part is None else f"{st.name}-shard-{part[0]}-of-{part[1]}"
+    out_dir = out or Path("results") / default
+    label = st.name if part is None else f"{st.name} (shard {part[0]}/{part[1]})"
     if dry_run:
-        p = plan(st, out_dir)
+        p = plan(st, out_dir, part)
         params = st.parameters
-        typer.echo(f"{len(st.cases)} cases x {len(st.spec.configurations)} configurations = {p.n_rows} rows, "
-                   f"{len(p.tasks)} distinct runs")
+        typer.echo(f"{len(st.cases)} cases x {len(st.spec.configurations)} configurations = {p.study_rows} rows, "
+                   f"{p.study_units} distinct runs")
+        in_plan = {r["case_index"] for rows in p.rows.values() for r in rows}
+        if part is not None:
+            typer.echo(f"shard {part[0]}/{part[1]}: {p.n_rows} rows, {len(p.tasks)} runs, {len(in_plan)} cases")
         for i, case in enumerate(st.cases):
-            typer.echo(f"{i:5d}  " + "  ".join(f"{k}={case[k]}" for k in params))
+            if i in in_plan:
+                typer.echo(f"{i:5d}  " + "  ".join(f"{k}={case[k]}" for k in params))
         return
-    show_bar = not quiet and sys.stderr.isatty()
-    summary = run_sweep(st, out_dir, executor=executor, jobs=jobs, scheduler=scheduler, force=force, progress=show_bar)
-    typer.echo(f"{st.name}: {summary.rows} rows ({summary.units} runs: {summary.ran} ran, {summary.reused} reused, "
+    summary = run_sweep(st, out_dir, executor=executor, jobs=jobs, scheduler=scheduler, force=force,
+                        progress=progress_wanted(progress, quiet), shard=part)
+    typer.echo(f"{label}: {summary.rows} rows ({summary.units} runs: {summary.ran} ran, {summary.reused} reused, "
                f"{summary.failed} failed) in {summary.wall_time_s:.1f} s -> {out_dir}")
+    code = sweep_outcome(st, summary, out_dir, allow_failures=allow_failures, summary_json=summary_json, quiet=quiet)
     if summary.interrupted:
         typer.echo("rfbi: interrupted; the table holds every case finished so far (rerun to resume)", err=True)
-        raise typer.Exit(130)
-    if summary.failed:
-        raise typer.Exit(1)
+    if code:
+        raise typer.Exit(code)
 
 
 @app.command()

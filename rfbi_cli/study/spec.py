@@ -4,7 +4,8 @@ A study names a base config, fixed overrides, the configurations to run, the out
 to keep and a sweep (:mod:`.expand`) over any dotted key that ``rfbi run --set``
 accepts. Loading checks everything before any case runs: unknown keys, unknown parameter
 names (with the nearest valid name), wrong types, empty ranges and physically invalid
-values each give one error naming the study file, the line and the key.
+values each give one error naming the study file, the line and the key. A study may
+also carry design gates under ``checks:`` (:mod:`.check`), validated here too.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ class StudySpec(BaseModel):
     histories: bool = Field(False, description="also write every case's time histories")
     time_limit: float = Field(600.0, gt=0, description="per-case wall-time limit [s]")
     sweep: Any = Field(None, description="grid / zip / cases (see rfbi_cli.study.expand)")
+    checks: Any = Field(None, description="design gates: a list of {max, min, where, name} (see rfbi_cli.study.check)")
 
 
 @dataclass
@@ -65,6 +67,13 @@ class Study:
             for k in c:
                 seen.setdefault(k, None)
         return list(seen)
+
+    @property
+    def gates(self) -> list:
+        """The design gates of ``checks:`` (:class:`~rfbi_cli.study.check.Gate`)."""
+        from .check import gates_from_checks
+
+        return gates_from_checks(self.spec.checks, str(self.path), self.lines)
 
     @property
     def checksum(self) -> str:
@@ -143,6 +152,22 @@ def load_study(path: str | Path) -> Study:
                 close = difflib.get_close_matches(name, PEAK_COLUMNS, n=1, cutoff=0.5)
                 hint = f"; did you mean '{close[0]}'?" if close else ""
                 raise InputError(f"unknown output{hint}", src, f"outputs.{i}", lines.get(("outputs", i)))
+    _check_gates(study)
     for case in cases:  # every case checked before anything runs
         study.case_config(case)
     return study
+
+
+def _check_gates(study: Study) -> None:
+    """The ``checks:`` of a study: numeric output columns, ``where`` on known values."""
+    from ..run import PEAK_COLUMNS
+    from .check import ROW_COLUMNS, gates_from_checks
+    from .sweep import ALWAYS, STR_COLUMNS
+
+    outputs = list(dict.fromkeys(list(study.spec.outputs or PEAK_COLUMNS) + ALWAYS))
+    numeric = [c for c in outputs if c not in STR_COLUMNS]
+    known: dict[str, list] = {c: [] for c in ROW_COLUMNS + outputs}
+    known["configuration"] = list(study.spec.configurations)
+    for p in study.parameters:
+        known[p] = [c[p] for c in study.cases if p in c]
+    gates_from_checks(study.spec.checks, str(study.path), study.lines, columns=numeric, where_values=known)

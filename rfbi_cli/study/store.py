@@ -43,9 +43,11 @@ class ResultStore:
         seqs = [int(PART.match(p.name).group(1)) for p in self.parts()]
         return max(seqs, default=0) + 1
 
-    def write(self, rows: list[dict[str, Any]], schema: pa.Schema, metadata: dict[str, Any]) -> Path | None:
-        """Append ``rows`` as one new part (atomically)."""
-        if not rows:
+    def write(self, rows: list[dict[str, Any]], schema: pa.Schema, metadata: dict[str, Any],
+              allow_empty: bool = False) -> Path | None:
+        """Append ``rows`` as one new part (atomically). No rows write nothing, unless
+        ``allow_empty``: an empty part still carries the table's schema and metadata."""
+        if not rows and not allow_empty:
             return None
         self.dir.mkdir(parents=True, exist_ok=True)
         table = pa.Table.from_pylist(rows, schema=schema)

@@ -4,6 +4,10 @@ A *case* is one point of the sweep; a *row* is a case in one configuration; a *u
 is one run, identified by the hash of what the run depends on (the configuration, the
 resolved config with the isolators it lacks reset, the records' checksums). Rows that
 share a unit (``fixed`` at every friction coefficient) are filled from one run.
+
+With ``shard = (K, N)`` a sweep runs only the K-th of N slices of the units
+(:mod:`.shard`) and records the slice in the table's metadata (``shard``), next to the
+whole study's size (``plan``), for ``rfbi merge``.
 """
 
 from __future__ import annotations
@@ -56,10 +60,19 @@ class Plan:
     records: dict[str, str]
     schema: pa.Schema
     outputs: list[str]
+    shard: tuple[int, int] | None = None  # (K, N) when the plan is the K-th of N slices
+    study_rows: int = 0  # rows and units of the whole study (equal to the plan's unless sharded)
+    study_units: int = 0
 
     @property
     def n_rows(self) -> int:
         return sum(len(r) for r in self.rows.values())
+
+    def row_keys(self) -> list[list[Any]]:
+        """``[case_index, case_id, configuration]`` of every row, in study order."""
+        rows = sorted((r for rs in self.rows.values() for r in rs),
+                      key=lambda r: (r["case_index"], r["configuration_index"]))
+        return [[r["case_index"], r["case_id"], r["configuration"]] for r in rows]
 
 
 def record_checksums(cfg, base_dir: Path) -> dict[str, str]:
@@ -89,8 +102,12 @@ def record_checksums(cfg, base_dir: Path) -> dict[str, str]:
 _CHECKSUMS: dict[str, tuple[str, str]] = {}
 
 
-def plan(study: Study, out_dir: Path) -> Plan:
-    """Resolve every case, group the rows by unit, build the tasks."""
+def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> Plan:
+    """Resolve every case, group the rows by unit, build the tasks.
+
+    With ``shard = (K, N)`` only the units of the K-th of N slices (and their rows) are
+    kept (:mod:`.shard`); the schema is the whole study's either way.
+    """
     rows: dict[str, list[dict[str, Any]]] = defaultdict(list)
     tasks: dict[str, UnitTask] = {}
     records: dict[str, str] = {}
@@ -124,7 +141,15 @@ def plan(study: Study, out_dir: Path) -> Plan:
     for p in params:
         fields.append(pa.field(p, _param_type([c.get(p) for c in study.cases])))
     fields += [pa.field(c, _type(c)) for c in outputs]
-    return Plan(study, dict(rows), tasks, records, pa.schema(fields), outputs)
+    full = Plan(study, dict(rows), tasks, records, pa.schema(fields), outputs)
+    full.study_rows, full.study_units = full.n_rows, len(tasks)
+    if shard is None:
+        return full
+    from .shard import shard_units
+
+    keep = shard_units(tasks, *shard)
+    return Plan(study, {u: r for u, r in full.rows.items() if u in keep}, {u: t for u, t in tasks.items() if u in keep},
+                records, full.schema, outputs, shard, full.study_rows, full.study_units)
 
 
 def _param_type(values: list[Any]) -> pa.DataType:
@@ -148,7 +173,9 @@ class SweepSummary:
     failed: int
     wall_time_s: float
     interrupted: bool = False
-    statuses: dict[str, int] = field(default_factory=dict)
+    statuses: dict[str, int] = field(default_factory=dict)  # of the runs that ran
+    shard: tuple[int, int] | None = None
+    row_keys: list[list[Any]] = field(default_factory=list, repr=False)  # the plan's rows (Plan.row_keys)
 
 
 def metadata(p: Plan) -> dict[str, Any]:
@@ -164,6 +191,8 @@ def metadata(p: Plan) -> dict[str, Any]:
         "records": p.records,
         "parameters": p.study.parameters,
         "configurations": list(p.study.spec.configurations),
+        "plan": {"rows": p.study_rows, "units": p.study_units},
+        "shard": None if p.shard is None else {"index": p.shard[0], "count": p.shard[1], "rows": p.row_keys()},
     }
 
 
@@ -181,10 +210,14 @@ def _fill(template: dict[str, Any], result: dict[str, Any], outputs: list[str]) 
 
 def run_sweep(study: Study, out_dir: Path, *, executor: str = "process", jobs: int | None = None,
               scheduler: str | None = None, force: bool = False, progress: bool = True,
-              flush_every: int = 32, flush_seconds: float = 1.0) -> SweepSummary:
-    """Run what is missing (or failed) of ``study`` into ``out_dir``."""
+              flush_every: int = 32, flush_seconds: float = 1.0,
+              shard: tuple[int, int] | None = None) -> SweepSummary:
+    """Run what is missing (or failed) of ``study`` into ``out_dir``.
+
+    With ``shard = (K, N)`` only the K-th of N slices of the study's runs (:mod:`.shard`).
+    """
     t0 = time.perf_counter()
-    p = plan(study, out_dir)
+    p = plan(study, out_dir, shard)
     store = ResultStore(out_dir)
     meta = metadata(p)
     done = {} if force else {u: r for u, r in store.done().items() if r.get("status") in FINAL}
@@ -235,6 +268,37 @@ def run_sweep(study: Study, out_dir: Path, *, executor: str = "process", jobs: i
         if bar is not None:
             bar.close()
     if not interrupted:
-        store.compact(p.schema, meta)
+        finish(store, p.schema, meta)
     return SweepSummary(out_dir, p.n_rows, len(p.tasks), ran, len(p.tasks) - len(todo), failed,
-                        time.perf_counter() - t0, interrupted, dict(statuses))
+                        time.perf_counter() - t0, interrupted, dict(statuses), shard, p.row_keys())
+
+
+def finish(store: ResultStore, schema: pa.Schema, meta: dict[str, Any]) -> None:
+    """Compact the table into one part carrying ``meta``.
+
+    Unlike :meth:`ResultStore.compact`, a single part whose metadata is stale (the study
+    file changed, a shard's slice moved) is rewritten too, and a plan with no rows (a
+    shard with no runs) still leaves an empty part, so that ``rfbi merge`` and ``rfbi
+    check`` find the table and its metadata.
+    """
+    import json
+
+    old = store.parts()
+    if len(old) == 1 and store.metadata() == json.loads(json.dumps(meta, default=str)):
+        return
+    rows: list[dict[str, Any]] = []
+    if old:
+        frame = store.read()
+        if set(schema.names) - set(frame.columns):  # parts of another schema: the plain compaction
+            store.compact(schema, meta)
+            return
+        rows = pa.Table.from_pandas(frame[schema.names], schema=schema, preserve_index=False).to_pylist()
+    write_part(store, rows, schema, meta)
+    for q in old:
+        q.unlink()
+
+
+def write_part(store: ResultStore, rows: list[dict[str, Any]], schema: pa.Schema, meta: dict[str, Any]) -> Path:
+    """Append ``rows`` to ``store`` as one part, even when there are none."""
+    return store.write(rows, schema, meta, allow_empty=True)
+

@@ -1,0 +1,544 @@
+"""Design gates on a results table: ``rfbi check``, and the ``checks:`` of a study file.
+
+A *gate* bounds one numeric column (``peak_disk_acc_g <= 0.35``) over the rows a
+``where`` selects (``configuration = rotor-rfbi-structure``). Each gate is evaluated once
+per configuration of the study, giving one *outcome* (one JUnit test case):
+
+- ``pass``: every row with a value meets the bound (a value equal to the bound meets it);
+- ``fail``: at least one row violates it; the rows are listed worst first, with their
+  swept parameters and the *margin* (``limit - value`` for a maximum, ``value - limit``
+  for a minimum; negative = violated);
+- ``error``: no violation, but some selected cases failed to run (no value), unless
+  failures are allowed;
+- ``skipped``: no selected row has a value (no rows, or a column that does not apply,
+  such as ``min_normal_machine_n`` of ``fixed``).
+
+In a study file, gates are a list under ``checks:``; each entry has ``max`` and/or
+``min`` (a mapping column -> number), an optional ``where`` (column -> value or list of
+values; columns AND, values of one column OR) and an optional ``name``::
+
+    checks:
+      - max: {peak_disk_acc_g: 0.35, peak_slip_machine_m: 0.05}
+        where: {configuration: rotor-rfbi-structure}
+      - name: the journals stay in their bearings
+        max: {peak_journal_ratio: 1.0}
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import math
+import os
+import tempfile
+import xml.etree.ElementTree as ET
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import pandas as pd
+
+from ..errors import InputError
+
+Bound = Literal["max", "min"]
+SYMBOL = {"max": "<=", "min": ">="}
+#: Statuses of rows that hold a result (others, failed and timeout, have no values).
+RESULT_STATUSES = ("ok", "diverged")
+#: Columns a ``where`` may name besides the swept parameters and the outputs.
+ROW_COLUMNS = ["case_index", "case_id", "configuration", "configuration_index", "unit_id"]
+CHECK_KEYS = ("name", "max", "min", "where")
+
+
+@dataclass(frozen=True)
+class Gate:
+    """One bound on one column over the rows a ``where`` selects."""
+
+    column: str
+    bound: Bound
+    limit: float
+    where: tuple[tuple[str, tuple[Any, ...]], ...] = ()
+    name: str | None = None
+    source: str = "--max"
+
+    @property
+    def label(self) -> str:
+        """``peak_disk_acc_g <= 0.35 where building.period=0.2|0.5`` (a condition on the
+        configuration is left out: each outcome names its configuration)."""
+        text = f"{self.column} {SYMBOL[self.bound]} {self.limit:g}"
+        conds = [(k, vs) for k, vs in self.where if k != "configuration"]
+        if conds:
+            text += " where " + " and ".join(f"{k}={'|'.join(str(v) for v in vs)}" for k, vs in conds)
+        return f"{self.name}: {text}" if self.name else text
+
+    def allows_configuration(self, configuration: str) -> bool:
+        for key, values in self.where:
+            if key == "configuration" and configuration not in [str(v) for v in values]:
+                return False
+        return True
+
+
+@dataclass
+class Row:
+    """One selected row against a gate."""
+
+    case_index: int
+    case_id: str
+    parameters: dict[str, Any]
+    value: float
+    margin: float
+    status: str
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"case_index": self.case_index, "case_id": self.case_id, "parameters": self.parameters,
+                "value": self.value, "margin": self.margin, "status": self.status}
+
+
+@dataclass
+class Outcome:
+    """A gate on one configuration: one JUnit test case."""
+
+    gate: Gate
+    configuration: str
+    rows: int
+    evaluated: int
+    failed_cases: int
+    verdict: str
+    worst: Row | None = None
+    violations: list[Row] = field(default_factory=list)
+
+    @property
+    def label(self) -> str:
+        return f"{self.gate.label} [{self.configuration}]"
+
+    def as_dict(self, top: int = 10) -> dict[str, Any]:
+        g = self.gate
+        return {"gate": g.label, "name": g.name, "column": g.column, "bound": g.bound, "limit": g.limit,
+                "where": {k: list(v) for k, v in g.where}, "configuration": self.configuration,
+                "rows": self.rows, "evaluated": self.evaluated, "failed_cases": self.failed_cases,
+                "violations": len(self.violations), "verdict": self.verdict,
+                "worst": self.worst.as_dict() if self.worst else None,
+                "worst_violations": [r.as_dict() for r in self.violations[:top]]}
+
+
+# --------------------------------------------------------------------------- parsing
+
+
+def parse_assignment(text: str, option: str) -> tuple[str, str]:
+    """``"COL=VALUE"`` as ``(COL, VALUE)``.
+
+    Examples
+    --------
+    >>> parse_assignment("peak_disk_acc_g=0.35", "--max")
+    ('peak_disk_acc_g', '0.35')
+    """
+    col, sep, value = text.partition("=")
+    if not sep or not col.strip() or not value.strip():
+        raise InputError(f"expected COLUMN=VALUE, got {text!r}", option)
+    return col.strip(), value.strip()
+
+
+def parse_number(value: Any, source: str, key: str | None, line: int | None = None) -> float:
+    """A finite number, from YAML or from a command-line string."""
+    if isinstance(value, bool):
+        raise InputError(f"expected a number, got {value!r}", source, key, line)
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"expected a number, got {value!r}", source, key, line) from None
+    if not math.isfinite(x):
+        raise InputError(f"expected a finite number, got {value!r}", source, key, line)
+    return x
+
+
+def gates_from_options(maxes: Sequence[str], mins: Sequence[str], wheres: Sequence[str]) -> list[Gate]:
+    """The gates of ``--max COL=V``, ``--min COL=V`` and ``--where COL=V`` (on every gate)."""
+    where = _where_from_options(wheres)
+    gates = []
+    for bound, items in (("max", maxes), ("min", mins)):
+        for item in items:
+            col, value = parse_assignment(item, f"--{bound}")
+            gates.append(Gate(col, bound, parse_number(value, f"--{bound}", col), where, None, f"--{bound}"))
+    return gates
+
+
+def _where_from_options(wheres: Sequence[str]) -> tuple[tuple[str, tuple[Any, ...]], ...]:
+    out: dict[str, list[str]] = {}
+    for item in wheres:
+        col, value = parse_assignment(item, "--where")
+        out.setdefault(col, []).append(value)
+    return tuple((k, tuple(v)) for k, v in out.items())
+
+
+def restrict(gates: Iterable[Gate], wheres: Sequence[str]) -> list[Gate]:
+    """``gates`` with the ``--where`` conditions added to each."""
+    extra = _where_from_options(wheres)
+    return [Gate(g.column, g.bound, g.limit, g.where + extra, g.name, g.source) for g in gates]
+
+
+def gates_from_checks(checks: Any, source: str, lines: Mapping[tuple, int] | None = None, *,
+                      columns: Sequence[str] | None = None, where_values: Mapping[str, Sequence[Any]] | None = None,
+                      root: tuple = ("checks",)) -> list[Gate]:
+    """The gates of a study's ``checks:`` list (see the module docstring).
+
+    Parameters
+    ----------
+    checks
+        The parsed YAML value of ``checks``.
+    source, lines
+        The study file and the line of every key path, for error messages.
+    columns
+        When given, the numeric columns a gate may bound (unknown ones are errors, with
+        the nearest name suggested).
+    where_values
+        When given, the columns a ``where`` may name and, for those with a known list,
+        the values they take (``configuration``: the study's configurations).
+    """
+    lines = lines or {}
+
+    def line_of(path: tuple) -> int | None:
+        for n in range(len(path), 0, -1):
+            if path[:n] in lines:
+                return lines[path[:n]]
+        return None
+
+    def fail(path: tuple, message: str) -> InputError:
+        return InputError(message, source, ".".join(str(p) for p in path), line_of(path))
+
+    if checks is None:
+        return []
+    if not isinstance(checks, list):
+        raise fail(root, f"expected a list of checks ({{max: {{COLUMN: VALUE}}, where: ...}}), got {checks!r}")
+    gates: list[Gate] = []
+    for i, entry in enumerate(checks):
+        path = root + (i,)
+        if not isinstance(entry, dict):
+            raise fail(path, f"expected a mapping with max, min, where, name, got {entry!r}")
+        for key in entry:
+            if key not in CHECK_KEYS:
+                close = difflib.get_close_matches(str(key), CHECK_KEYS, n=1, cutoff=0.5)
+                hint = f"; did you mean '{close[0]}'?" if close else f"; expected one of {', '.join(CHECK_KEYS)}"
+                raise fail(path + (key,), f"unknown key{hint}")
+        if "max" not in entry and "min" not in entry:
+            raise fail(path, "a check needs 'max' or 'min' (a mapping COLUMN: VALUE)")
+        name = entry.get("name")
+        if name is not None and not isinstance(name, str):
+            raise fail(path + ("name",), f"expected a string, got {name!r}")
+        where = _where_from_yaml(entry.get("where"), path + ("where",), fail, where_values)
+        for bound in ("max", "min"):
+            if bound not in entry:
+                continue
+            body = entry[bound]
+            if not isinstance(body, dict) or not body:
+                raise fail(path + (bound,), f"expected a mapping COLUMN: VALUE, got {body!r}")
+            for col, value in body.items():
+                cpath = path + (bound, col)
+                if columns is not None and col not in columns:
+                    if where_values is not None and col in where_values:
+                        raise fail(cpath, "expected a numeric output column (a peak), not a label or a parameter")
+                    raise fail(cpath, f"unknown column{_hint(str(col), columns)}")
+                limit = parse_number(value, source, ".".join(str(p) for p in cpath), line_of(cpath))
+                gates.append(Gate(str(col), bound, limit, where, name, source))
+    return gates
+
+
+def _where_from_yaml(where: Any, path: tuple, fail, where_values) -> tuple[tuple[str, tuple[Any, ...]], ...]:  # noqa: ANN001
+    if where is None:
+        return ()
+    if not isinstance(where, dict) or not where:
+        raise fail(path, f"expected a mapping COLUMN: VALUE (or a list of values), got {where!r}")
+    out = []
+    for col, value in where.items():
+        values = value if isinstance(value, list) else [value]
+        if not values or any(isinstance(v, (dict, list)) or v is None for v in values):
+            raise fail(path + (col,), f"expected a value or a list of values, got {value!r}")
+        if where_values is not None:
+            if col not in where_values:
+                raise fail(path + (col,), f"unknown column{_hint(str(col), list(where_values))}")
+            known = where_values[col]
+            if known:
+                for v in values:
+                    if not any(_same(v, k) for k in known):
+                        shown = ", ".join(str(k) for k in list(dict.fromkeys(known))[:8])
+                        raise fail(path + (col,), f"no case has {col}={v}; its values are {shown}")
+        out.append((str(col), tuple(values)))
+    return tuple(out)
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool) and not isinstance(b, bool):
+        return math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=1e-12)
+    return str(a) == str(b)
+
+
+def _hint(name: str, choices: Sequence[str]) -> str:
+    close = difflib.get_close_matches(name, [str(c) for c in choices], n=1, cutoff=0.5)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+def study_gates(meta: Mapping[str, Any], results: str) -> list[Gate]:
+    """The gates of the study a table's metadata holds (its ``study_text``)."""
+    import yaml
+
+    text = meta.get("study_text")
+    if not text:
+        return []
+    try:
+        data = yaml.safe_load(text) or {}
+    except yaml.YAMLError:
+        return []
+    source = f"{meta.get('study_file', 'study')} (in {results})"
+    return gates_from_checks(data.get("checks") if isinstance(data, dict) else None, source)
+
+
+# --------------------------------------------------------------------------- evaluation
+
+
+def numeric_columns(frame: pd.DataFrame) -> list[str]:
+    return [str(c) for c in frame.columns if pd.api.types.is_numeric_dtype(frame[c])]
+
+
+def resolve(frame: pd.DataFrame, gates: Sequence[Gate], wheres: Sequence[str] = ()) -> None:
+    """Check gates against a table: known numeric columns; each ``--where`` matches a row."""
+    for item in wheres:
+        col, value = parse_assignment(item, "--where")
+        if col not in frame.columns:
+            raise InputError(f"the table has no column {col!r}{_hint(col, list(frame.columns))}", "--where", col)
+        if not _match(frame[col], (value,), "--where", col).any():
+            present = [str(v) for v in pd.unique(frame[col])]
+            shown = ", ".join(present[:8]) + (", ..." if len(present) > 8 else "")
+            close = difflib.get_close_matches(value, present, n=1, cutoff=0.5)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise InputError(f"no row has {col}={value}{hint}; its values are {shown}", "--where", col)
+    numeric = numeric_columns(frame)
+    for g in gates:
+        if g.column not in frame.columns:
+            raise InputError(f"the table has no column {g.column!r}{_hint(g.column, numeric)}", g.source, g.column)
+        if g.column not in numeric:
+            raise InputError(f"column {g.column!r} is not numeric (dtype {frame[g.column].dtype})", g.source, g.column)
+        for col, _ in g.where:
+            if col not in frame.columns:
+                raise InputError(f"the table has no column {col!r}{_hint(col, list(frame.columns))}", g.source, col)
+
+
+def _match(series: pd.Series, values: Sequence[Any], source: str, col: str) -> pd.Series:
+    mask = pd.Series(False, index=series.index)
+    if pd.api.types.is_bool_dtype(series):
+        for v in values:
+            text = str(v).strip().lower()
+            if text not in ("true", "false", "1", "0"):
+                raise InputError(f"expected true or false, got {v!r}", source, col)
+            mask |= series == (text in ("true", "1"))
+    elif pd.api.types.is_numeric_dtype(series):
+        x = series.to_numpy(dtype=float)
+        for v in values:
+            mask |= np.isclose(x, parse_number(v, source, col), rtol=1e-9, atol=1e-12)
+    else:
+        text = series.astype(str)
+        for v in values:
+            mask |= text == str(v)
+    return mask
+
+
+def evaluate(frame: pd.DataFrame, gates: Sequence[Gate], configurations: Sequence[str], parameters: Sequence[str],
+             allow_failures: bool = False) -> list[Outcome]:
+    """Every gate on every configuration it selects (see the module docstring)."""
+    confs = list(configurations) or [str(c) for c in pd.unique(frame["configuration"])]
+    status = frame["status"].astype(str) if "status" in frame else pd.Series("ok", index=frame.index)
+    out = []
+    for g in gates:
+        base = pd.Series(True, index=frame.index)
+        for col, values in g.where:
+            base &= _match(frame[col], values, g.source, col)
+        for conf in confs:
+            if not g.allows_configuration(conf):
+                continue
+            sel = frame[base & (frame["configuration"] == conf)]
+            values = sel[g.column].to_numpy(dtype=float)
+            has = np.isfinite(values)
+            failed = int((~status[sel.index].isin(RESULT_STATUSES)).sum())
+            margins = (g.limit - values) if g.bound == "max" else (values - g.limit)
+            order = np.argsort(np.where(has, margins, np.inf), kind="stable")
+            rows = [_row(sel.iloc[j], values[j], margins[j], parameters) for j in order if has[j]]
+            violations = [r for r in rows if r.margin < 0]
+            if violations:
+                verdict = "fail"
+            elif failed and not allow_failures:
+                verdict = "error"
+            elif not rows:
+                verdict = "skipped"
+            else:
+                verdict = "pass"
+            out.append(Outcome(g, conf, len(sel), len(rows), failed, verdict, rows[0] if rows else None, violations))
+    return out
+
+
+def _row(r: pd.Series, value: float, margin: float, parameters: Sequence[str]) -> Row:
+    return Row(int(r["case_index"]), str(r["case_id"]), {p: _plain(r[p]) for p in parameters if p in r.index},
+               float(value), float(margin), str(r.get("status", "ok")))
+
+
+def _plain(v: Any) -> Any:
+    if hasattr(v, "item"):
+        v = v.item()
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def exit_code(outcomes: Sequence[Outcome], failed_rows: int, allow_failures: bool = False) -> int:
+    """1 when a gate failed, or (unless allowed) a gate errored or a case failed; else 0."""
+    if any(o.verdict in ("fail", "error") for o in outcomes):
+        return 1
+    return 1 if failed_rows and not allow_failures else 0
+
+
+def failed_rows(frame: pd.DataFrame) -> int:
+    """Rows whose run failed (status neither ok nor diverged)."""
+    return int((~frame["status"].astype(str).isin(RESULT_STATUSES)).sum()) if "status" in frame else 0
+
+
+# --------------------------------------------------------------------------- reports
+
+
+def _fmt_params(params: Mapping[str, Any]) -> str:
+    return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in params.items())
+
+
+def report_text(outcomes: Sequence[Outcome], failed: int, allow_failures: bool, top: int = 5) -> str:
+    """One line per outcome, the worst violating cases under each, and the verdict."""
+    lines = []
+    for o in outcomes:
+        tag = o.verdict.upper()
+        if o.verdict == "fail":
+            w = o.violations[0]
+            lines.append(f"  {tag:<7} {o.label}: {len(o.violations)} of {o.evaluated} cases violate; "
+                         f"worst {w.value:.4g} (margin {w.margin:+.3g})")
+            for r in o.violations[:top]:
+                lines.append(f"            case {r.case_index} ({_fmt_params(r.parameters) or r.case_id}): "
+                             f"{r.value:.4g} (margin {r.margin:+.3g}){'' if r.status == 'ok' else ', ' + r.status}")
+            if len(o.violations) > top:
+                lines.append(f"            ... and {len(o.violations) - top} more")
+        elif o.verdict == "skipped":
+            lines.append(f"  {tag:<7} {o.label}: no values ({o.rows} rows)")
+        else:
+            w = o.worst
+            extra = f"; {o.failed_cases} case(s) failed to run" if o.failed_cases else ""
+            lines.append(f"  {tag:<7} {o.label}: {o.evaluated} cases, worst {w.value:.4g} (margin {w.margin:+.3g}) "
+                         f"at case {w.case_index}{extra}" if w else f"  {tag:<7} {o.label}: {o.rows} rows{extra}")
+    if failed:
+        lines.append(f"{failed} row(s) failed to run (status failed or timeout)"
+                     + ("; allowed (--allow-failures)" if allow_failures else ""))
+    lines.append("verdict: " + verdict_line(outcomes, failed, allow_failures))
+    return "\n".join(lines)
+
+
+def verdict_line(outcomes: Sequence[Outcome], failed: int, allow_failures: bool) -> str:
+    """``PASS: 8 checks passed`` or ``FAIL: 1 of 8 checks failed`` (and why)."""
+    n_bad = sum(o.verdict in ("fail", "error") for o in outcomes)
+    skipped = sum(o.verdict == "skipped" for o in outcomes)
+    more = f", {skipped} skipped (no values)" if skipped else ""
+    if n_bad:
+        return f"FAIL: {n_bad} of {len(outcomes)} checks failed{more}"
+    if failed and not allow_failures:
+        return (f"FAIL: {failed} row(s) failed to run (--allow-failures accepts them); "
+                f"{len(outcomes) - skipped} checks passed{more}")
+    return f"PASS: {len(outcomes) - skipped} checks passed{more}"
+
+
+def junit_xml(outcomes: Sequence[Outcome], suite: str, classname: str = "rfbi", top: int = 10) -> ET.ElementTree:
+    """JUnit XML: one ``<testcase>`` per outcome, ``<failure>`` where a gate is violated,
+    ``<error>`` where cases failed to run, ``<skipped>`` where there is nothing to check."""
+    counts = {v: sum(o.verdict == v for o in outcomes) for v in ("fail", "error", "skipped")}
+    attrs = {"name": suite, "tests": str(len(outcomes)), "failures": str(counts["fail"]),
+             "errors": str(counts["error"]), "skipped": str(counts["skipped"]), "time": "0"}
+    root = ET.Element("testsuites", attrs)
+    ts = ET.SubElement(root, "testsuite", attrs)
+    for o in outcomes:
+        tc = ET.SubElement(ts, "testcase", {"classname": f"{classname}.{o.configuration}", "name": o.gate.label,
+                                            "time": "0"})
+        if o.verdict == "fail":
+            w = o.violations[0]
+            msg = f"{len(o.violations)} of {o.evaluated} cases violate {o.gate.label}; worst {w.value:.6g} " \
+                  f"(margin {w.margin:+.3g})"
+            body = "\n".join(f"case {r.case_index} {r.case_id} ({_fmt_params(r.parameters)}): {r.value:.6g} "
+                             f"(margin {r.margin:+.3g})" for r in o.violations[:top])
+            ET.SubElement(tc, "failure", {"message": msg, "type": "gate"}).text = body
+        elif o.verdict == "error":
+            ET.SubElement(tc, "error", {"message": f"{o.failed_cases} case(s) failed to run", "type": "failed-case"})
+        elif o.verdict == "skipped":
+            ET.SubElement(tc, "skipped", {"message": f"no values to check ({o.rows} rows)"})
+        elif o.worst is not None:
+            ET.SubElement(tc, "system-out").text = (f"{o.evaluated} cases; worst {o.worst.value:.6g} "
+                                                    f"(margin {o.worst.margin:+.3g}) at case {o.worst.case_index}")
+    ET.indent(root)
+    return ET.ElementTree(root)
+
+
+def peak_extremes(frame: pd.DataFrame, configurations: Sequence[str]) -> dict[str, dict[str, Any]]:
+    """The largest value of every ``peak_*`` column per configuration, with its case."""
+    cols = [c for c in numeric_columns(frame)
+            if c.startswith("peak_") and not c.endswith("_time_s") and c != "peak_drift_storey"]
+    out: dict[str, dict[str, Any]] = {}
+    for conf in configurations:
+        sel = frame[frame["configuration"] == conf]
+        peaks = {}
+        for c in cols:
+            x = sel[c].to_numpy(dtype=float)
+            if not np.isfinite(x).any():
+                continue
+            j = int(np.nanargmax(x))
+            peaks[c] = {"max": float(x[j]), "case_index": int(sel["case_index"].iloc[j]),
+                        "case_id": str(sel["case_id"].iloc[j])}
+        out[conf] = peaks
+    return out
+
+
+def status_counts(frame: pd.DataFrame) -> dict[str, int]:
+    if "status" not in frame:
+        return {}
+    return {str(k): int(v) for k, v in sorted(frame["status"].astype(str).value_counts().items())}
+
+
+# --------------------------------------------------------------------------- files
+
+
+def jsonable(obj: Any) -> Any:
+    """NaN as null, numpy scalars as Python numbers, tuples as lists."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, Path):
+        return str(obj)
+    if hasattr(obj, "item"):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def _atomic_write(path: Path, write) -> Path:  # noqa: ANN001
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def write_json(path: Path, payload: Mapping[str, Any]) -> Path:
+    """Write ``payload`` as JSON (NaN as null), atomically."""
+    text = json.dumps(jsonable(dict(payload)), indent=2, allow_nan=False)
+    return _atomic_write(path, lambda tmp: Path(tmp).write_text(text + "\n"))
+
+
+def write_xml(path: Path, tree: ET.ElementTree) -> Path:
+    """Write an XML tree (UTF-8, with a declaration), atomically."""
+    return _atomic_write(path, lambda tmp: tree.write(tmp, encoding="utf-8", xml_declaration=True))
