@@ -201,3 +201,19 @@ class HistoryBuffer:
         out.update({n: Y[i] for i, n in enumerate(self.names)})
         out.update({f"phase_{n}": P[i] for i, n in enumerate(isolator_names)})
         return out
+
+
+def journal_verdict(system, tracker: PeakTracker, error: str) -> tuple[str, str]:
+    """Status of a run the friction law could not continue (phases not consistent,
+    chattering). Once a journal has left its bearing's clearance the response has grown
+    beyond what the linear model describes (beyond the threshold speed the rotor's
+    vertical inertia ends by lifting the isolators off): that is ``diverged``. Otherwise
+    the run ``failed``."""
+    rotor = system.parts.rotor
+    if rotor is not None:
+        peaks = tracker.as_dict()
+        for k, b in enumerate(rotor.bearings):
+            h = getattr(b, "clearance", None)
+            if h and peaks.get(f"journal_{k}", (0.0, 0.0))[0] > h:
+                return "diverged", f"{error}, after the journal left its clearance ({peaks[f'journal_{k}'][0] / h:.0f} h)"
+    return "failed", error

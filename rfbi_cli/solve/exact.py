@@ -38,7 +38,7 @@ from . import register
 DONE, EVENT, IRREGULAR, DIVERGED = 0, 1, 2, 3
 from ..isolator import FREE, SLIP_NEG, SLIP_POS, STICK, next_phase, slip_direction
 from ..system import G
-from .base import Excitation, HistoryBuffer, PeakTracker, SolveResult, SolverOptions, TransitionCounter
+from .base import Excitation, HistoryBuffer, PeakTracker, SolveResult, SolverOptions, TransitionCounter, journal_verdict
 
 #: Below this |lambda tau| the phi functions use their Taylor series (no cancellation).
 SERIES_LIMIT = 1e-4
@@ -445,7 +445,7 @@ class _Run:
                         break
                 k += 1
         except FloatingPointError as exc_:
-            status, message = "failed", str(exc_)
+            status, message = journal_verdict(self.sys, self.tracker, str(exc_))
         self.refine_peaks()
         hist = self.history.result(self.iso_names) if self.history is not None else None
         return SolveResult(

@@ -35,7 +35,7 @@ from scipy.linalg.lapack import dgetrs
 
 from . import register
 from ..isolator import FREE, SLIP_NEG, SLIP_POS, STICK, next_phase
-from .base import Excitation, HistoryBuffer, PeakTracker, SolveResult, SolverOptions, TransitionCounter
+from .base import Excitation, HistoryBuffer, PeakTracker, SolveResult, SolverOptions, TransitionCounter, journal_verdict
 
 #: Newmark parameters (average acceleration: unconditionally stable, no numerical damping).
 GAMMA, BETA = 0.5, 0.25
@@ -411,7 +411,7 @@ class _Run:
             self.march(grid, key, X)
         except _Inconsistent as err:
             self.flush()
-            self.status, self.message = "failed", str(err)
+            self.status, self.message = journal_verdict(self.sys, self.tracker, str(err))
         self._final_pending = True
         self.flush()
         hist = self.history.result(self.iso_names) if self.history is not None else None
