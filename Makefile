@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install run test test-slow bench clean
+.PHONY: install run test test-slow bench report clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -30,6 +30,10 @@ test-slow: $(STAMP)
 ## the benchmark suite (several minutes; writes bench/results.json)
 bench: $(STAMP)
 	$(BIN)/python bench/run.py
+
+## the paper reproduced: every study and the eigen analysis (resumed from results/report/), figures and findings
+report: $(STAMP)
+	$(BIN)/rfbi report studies/ --out docs/paper-reproduction/
 
 clean:
 	rm -rf $(VENV) results .pytest_cache

@@ -1,1 +1,158 @@
-"""CLI commands for pictures and the paper's reproduction (``rfbi plot``, ``rfbi report``)."""
+"""CLI commands for pictures and the paper's reproduction (``rfbi plot``, ``rfbi plot-eigen``,
+``rfbi plot-history``, ``rfbi report``). They parse, call one library function, print."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .cli import app
+
+OutOpt = Annotated[Optional[Path], typer.Option(help="Figure file: .png or .svg (default: FILE stem + .png).")]
+
+
+@app.command()
+def plot(
+    results: Annotated[Path, typer.Argument(help="A results directory written by rfbi sweep (or one .parquet file).")],
+    x: Annotated[str, typer.Option(help="Swept parameter on the horizontal axis.")] = "building.period",
+    y: Annotated[str, typer.Option(help="Peak on the vertical axis (a column of the table).")] = "peak_disk_acc_g",
+    hue: Annotated[Optional[str], typer.Option(help="Parameter drawn as one curve per value.")] = None,
+    facet: Annotated[str, typer.Option(help="Parameter drawn as one panel per value ('none': one panel).")] = "configuration",
+    reference: Annotated[str, typer.Option(help="Configuration drawn dashed in every panel ('none': its own panel).")] = "fixed",
+    where: Annotated[
+        Optional[list[str]],
+        typer.Option("--where", help="Keep rows with KEY=VALUE[,VALUE...] (repeatable), e.g. building.period=0.2."),
+    ] = None,
+    logx: Annotated[bool, typer.Option("--logx", help="Logarithmic x axis.")] = False,
+    logy: Annotated[bool, typer.Option("--logy", help="Logarithmic y axis.")] = False,
+    title: Annotated[Optional[str], typer.Option(help="Figure title (default: the study's name and description).")] = None,
+    out: OutOpt = None,
+) -> None:
+    """Plot a peak against a swept parameter: curves by --hue, one panel per --facet.
+
+    With --facet configuration the 'fixed' configuration is drawn, dashed, in every
+    panel for comparison (the paper's Figures 4-9).
+
+    Examples:
+
+      rfbi plot results/friction --hue isolators.machine.mu --out friction.png
+
+      rfbi plot results/friction --y peak_slip_machine_m --hue isolators.machine.mu
+      --where configuration=rotor-rfbi-structure,rotor-rfbi-structure-rfbi --reference none
+
+      rfbi plot results/mass_ratio --x building.total_mass_ratio --hue isolators.machine.mu
+      --where building.period=1.0 --logx --out mass.svg
+    """
+    from .plots import load_results, results_figure, save_figure
+    from .plots.results import apply_where, parse_where, study_title
+
+    frame, meta = load_results(results)
+    filters = parse_where(where)
+    frame = apply_where(frame, filters, str(results))
+    fig = results_figure(
+        frame, x=x, y=y, hue=hue, facet=None if facet == "none" else facet,
+        reference=None if reference == "none" else reference, parameters=meta.get("parameters", []),
+        title=title or _where_title(study_title(meta, results.name), filters), logx=logx, logy=logy,
+        source=str(results),
+    )
+    path = save_figure(fig, out or Path(f"{results.name or 'results'}-{y}.png"))
+    typer.echo(f"wrote {path}")
+
+
+def _where_title(title: str, filters: dict[str, list[str]]) -> str:
+    if not filters:
+        return title
+    return title + " (" + ", ".join(f"{k} = {','.join(v)}" for k, v in filters.items()) + ")"
+
+
+@app.command("plot-eigen")
+def plot_eigen(
+    tables: Annotated[list[Path], typer.Argument(help="Mode table(s) written by rfbi eigen --out (.parquet or .csv).")],
+    max_hz: Annotated[Optional[float], typer.Option(help="Top of the frequency axes [Hz] (default 1.25 x the top 1X).")] = None,
+    title: Annotated[Optional[str], typer.Option(help="Figure title.")] = None,
+    out: OutOpt = None,
+) -> None:
+    """Campbell diagrams and the stability plot (the paper's Figure 10), one or several configurations.
+
+    Examples:
+
+      rfbi eigen --rpm 500:3000 --out rotor.parquet && rfbi plot-eigen rotor.parquet
+
+      rfbi plot-eigen fixed.parquet rotor-rfbi-structure.parquet --out eigen.svg
+    """
+    from .plots import eigen_figure, load_eigen, save_figure
+
+    fig = eigen_figure(load_eigen(tables), max_hz=max_hz, title=title)
+    path = save_figure(fig, out or tables[0].with_suffix(".png"))
+    typer.echo(f"wrote {path}")
+
+
+@app.command("plot-history")
+def plot_history(
+    histories: Annotated[list[Path], typer.Argument(help="History table(s) written by rfbi run --history.")],
+    configuration: Annotated[
+        Optional[list[str]], typer.Option("--configuration", help="Configuration(s) to plot (repeatable; default: all).")
+    ] = None,
+    title: Annotated[Optional[str], typer.Option(help="Figure title.")] = None,
+    out: OutOpt = None,
+) -> None:
+    """Disk acceleration, slips and isolator phases against time (the paper's Figure 11).
+
+    Examples:
+
+      rfbi run --set machine.speed_rpm=2300 --history h.parquet && rfbi plot-history h.parquet
+
+      rfbi plot-history h.parquet --configuration fixed --configuration rotor-rfbi-structure --out h.svg
+    """
+    from .plots import history_figure, load_history, save_figure
+
+    fig = history_figure(load_history(histories, configuration), title=title)
+    path = save_figure(fig, out or histories[0].with_suffix(".png"))
+    typer.echo(f"wrote {path}")
+
+
+@app.command()
+def report(
+    studies: Annotated[Path, typer.Argument(help="Directory of study files (studies/), or one study file.")],
+    out: Annotated[Path, typer.Option(help="Report directory: index.md, index.html and the figures.")] = Path("report"),
+    results: Annotated[
+        Optional[Path], typer.Option(help="Where the studies' tables go, one directory per study (default results/report).")
+    ] = None,
+    jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", help="Worker processes (default: the machine's cores).")] = None,
+    executor: Annotated[str, typer.Option(help="process (local pool) or dask.")] = "process",
+    scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address (with --executor dask).")] = None,
+    rpm: Annotated[str, typer.Option(help="Speeds of the eigen analysis: START:STOP[:STEP] [rpm].")] = "500:3000",
+    force: Annotated[bool, typer.Option("--force", help="Rerun every case, even those already in the tables.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bars.")] = False,
+) -> None:
+    """Run (or resume) every study and the eigen analysis; write the paper's reproduction.
+
+    Writes OUT/index.md and OUT/index.html with every figure, the key tables, the run's
+    metadata and "The paper's findings": each claim of the paper beside what this tool
+    computes, with a verdict (agrees / partly / disagrees) computed from the results.
+
+    Examples:
+
+      rfbi report studies/ --out docs/paper-reproduction/ --jobs 2
+
+      rfbi report studies/ --out report/ --results results/report
+    """
+    from .cli import parse_rpm
+    from .report import build_report
+
+    show_bar = not quiet and sys.stderr.isatty()
+    result = build_report(studies, out, results_dir=results or Path("results") / "report", jobs=jobs,
+                          executor=executor, scheduler=scheduler, rpm=parse_rpm(rpm), force=force,
+                          progress=show_bar, log=None if quiet else lambda m: typer.echo(m, err=True))
+    if result.interrupted:
+        typer.echo("rfbi: interrupted; the tables keep every finished case (rerun to resume)", err=True)
+        raise typer.Exit(130)
+    for s in result.sweeps:
+        typer.echo(f"{s.name}: {s.rows} rows ({s.ran} ran, {s.reused} reused, {s.failed} failed) "
+                   f"in {s.wall_time_s:.1f} s -> {s.out_dir}")
+    counts = result.verdict_counts()
+    typer.echo("findings: " + ", ".join(f"{n} {v}" for v, n in counts.items()))
+    typer.echo(f"wrote {result.markdown}, {result.html} and {len(result.figures)} figures")

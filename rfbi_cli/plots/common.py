@@ -1,0 +1,111 @@
+"""What every plot shares: axis labels with units, column checks, writing a figure."""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+from functools import lru_cache
+from pathlib import Path
+
+from matplotlib.figure import Figure
+
+from ..errors import InputError
+
+#: File formats a figure can be written as, by suffix.
+FORMATS = {".png": "png", ".svg": "svg"}
+
+#: Short names of the quantities the plots show most (the paper's symbols).
+NAMES = {
+    "building.period": "building period T_s",
+    "building.total_mass_ratio": "mass ratio (m_bs + Σm_i)/m_R",
+    "building.damping": "building damping ξ_s",
+    "isolators.machine.mu": "μ_R",
+    "isolators.building.mu": "μ_s",
+    "machine.shaft.ei_scale": "EI scale",
+    "machine.bearing_stiffness_scale": "K_bearing scale",
+    "machine.bearing_damping_scale": "C_bearing scale",
+    "machine.speed_rpm": "speed",
+    "peak_disk_acc": "peak disk acceleration",
+    "peak_disk_acc_g": "peak disk acceleration",
+    "peak_floor_acc": "peak floor-N acceleration",
+    "peak_floor_acc_g": "peak floor-N acceleration",
+    "peak_slip_machine_m": "peak machine slip s_R",
+    "peak_slip_building_m": "peak building slip s_s",
+    "peak_drift_m": "peak storey drift",
+    "peak_journal_ratio": "peak journal / clearance",
+}
+
+#: Units of the outputs without a unit suffix in their name.
+UNITS = {"peak_disk_acc": "m/s²", "peak_floor_acc": "m/s²", "peak_drift_ratio": "-", "peak_journal_ratio": "-"}
+
+#: Units read from the end of a column name.
+SUFFIX_UNITS = {"_g": "g", "_m": "m", "_s": "s", "_n": "N", "_hz": "Hz", "_rpm": "rpm", "_rad_s": "rad/s"}
+
+
+@lru_cache(maxsize=1)
+def _config_units() -> dict[str, str]:
+    from ..config import config_keys
+
+    return {row["key"]: row["unit"] for row in config_keys()}
+
+
+def unit_of(column: str) -> str:
+    """The unit of a results column or a swept parameter (``-`` when dimensionless).
+
+    Examples
+    --------
+    >>> unit_of("peak_disk_acc_g"), unit_of("peak_slip_machine_m"), unit_of("building.period")
+    ('g', 'm', 's')
+    """
+    if column in UNITS:
+        return UNITS[column]
+    if "." in column:
+        return _config_units().get(column, "-")
+    for suffix in sorted(SUFFIX_UNITS, key=len, reverse=True):
+        if column.endswith(suffix):
+            return SUFFIX_UNITS[suffix]
+    return "-"
+
+
+def axis_label(column: str) -> str:
+    """A readable axis label with the unit in brackets.
+
+    Examples
+    --------
+    >>> axis_label("peak_disk_acc_g")
+    'peak disk acceleration [g]'
+    >>> axis_label("building.period")
+    'building period T_s [s]'
+    """
+    name = NAMES.get(column, column)
+    unit = unit_of(column)
+    return f"{name} [{unit}]" if unit != "-" else name
+
+
+def value_label(column: str, value: object) -> str:
+    """``name = value unit`` for a legend entry or a panel title."""
+    name = NAMES.get(column, column)
+    unit = unit_of(column)
+    text = f"{value:g}" if isinstance(value, float) else str(value)
+    return f"{name} = {text}" + (f" {unit}" if unit not in ("-", "") else "")
+
+
+def require_column(columns: Iterable[str], name: str, source: str, option: str, what: str = "column") -> str:
+    """``name`` if it is a column, else one :class:`InputError` with the nearest name."""
+    cols = [str(c) for c in columns]
+    if name in cols:
+        return name
+    close = difflib.get_close_matches(name, cols, n=1, cutoff=0.4)
+    hint = f"; did you mean '{close[0]}'?" if close else f"; it has {', '.join(cols[:12])}"
+    raise InputError(f"the table has no {what} {name!r}{hint}", source, option)
+
+
+def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
+    """Write ``fig`` as PNG or SVG, chosen by the suffix of ``path``."""
+    path = Path(path)
+    fmt = FORMATS.get(path.suffix.lower())
+    if fmt is None:
+        raise InputError(f"expected a .png or .svg file name, got {path.name!r}", "--out")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, format=fmt, dpi=dpi, bbox_inches="tight")
+    return path

@@ -1,0 +1,178 @@
+"""What ``rfbi report`` runs: every study (resumed through ``run_sweep``) and the eigen analysis."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..errors import InputError
+from ..plots.eigen import EigenTable, eigen_table_from_frame
+
+#: The models of the eigen analysis, in the report's order.
+EIGEN_CONFIGURATIONS = ("rotor", "fixed", "rotor-structure-rfbi", "rotor-rfbi-structure", "rotor-rfbi-structure-rfbi")
+#: The paper's Figure 10 case: T_s = 0.2 s, mu = 0.1.
+EIGEN_SET = ("building.period=0.2", "isolators.machine.mu=0.1", "isolators.building.mu=0.1")
+#: Parameters a study may fix with ``set`` that the findings read as columns.
+CONSTANT_COLUMNS = ("isolators.machine.mu", "isolators.building.mu", "building.period", "machine.shaft.ei_scale")
+
+#: A supplementary study the report runs: the Figure 7 factors at the paper's two friction
+#: coefficients (the shipped shaft_flexibility study runs at mu = 0.1).
+SUPPLEMENTARY = {
+    "shaft_factors": """\
+# Written by rfbi report: the paper's Figure 7 reduction factors (EI/100, T_s = 0.15 s) at the
+# two friction coefficients of its Figures 7-9 (the shipped shaft_flexibility study: mu = 0.1).
+name: shaft_factors
+description: Figure 7 factors at T_s = 0.15 s, EI/100, mu = 0.01 and 0.20
+configurations: [fixed, rotor-structure-rfbi, rotor-rfbi-structure, rotor-rfbi-structure-rfbi]
+sweep:
+  grid:
+    - machine.shaft.ei_scale: [0.01]
+    - building.period: [0.15]
+    - zip:
+        isolators.machine.mu: [0.01, 0.20]
+        isolators.building.mu: [0.01, 0.20]
+""",
+}
+
+Log = Callable[[str], None] | None
+
+
+@dataclass
+class StudyRun:
+    """One study's table after its sweep, and what the sweep did."""
+
+    name: str
+    file: Path
+    out_dir: Path
+    frame: pd.DataFrame
+    metadata: dict[str, Any]
+    rows: int
+    units: int
+    ran: int
+    reused: int
+    failed: int
+    wall_time_s: float
+    statuses: dict[str, int] = field(default_factory=dict)
+    supplementary: bool = False
+
+
+def study_files(studies: Path) -> list[Path]:
+    """The study files of a directory (sorted), or the one file given."""
+    studies = Path(studies)
+    if studies.is_file():
+        return [studies]
+    if not studies.is_dir():
+        raise InputError("no such study directory or file", str(studies))
+    files = sorted(p for p in studies.iterdir() if p.suffix in (".yaml", ".yml") and not p.name.startswith("."))
+    if not files:
+        raise InputError("no study files (*.yaml) here", str(studies))
+    return files
+
+
+def _with_constants(frame: pd.DataFrame, study: Any) -> pd.DataFrame:
+    """Add the fixed (``set``) values the findings read as columns."""
+    if not study.cases:
+        return frame
+    cfg = study.case_config(study.cases[0]).model_dump(mode="json")
+    for key in CONSTANT_COLUMNS:
+        if key in frame.columns:
+            continue
+        node: Any = cfg
+        for part in key.split("."):
+            node = node.get(part) if isinstance(node, dict) else None
+        if isinstance(node, (int, float)):
+            frame[key] = float(node)
+    return frame
+
+
+def run_studies(files: Sequence[Path], results_dir: Path, *, executor: str = "process", jobs: int | None = None,
+                scheduler: str | None = None, force: bool = False, progress: bool = False,
+                log: Log = None) -> tuple[dict[str, StudyRun], bool]:
+    """Sweep (or resume) every study into ``results_dir/<name>``, then the supplementary ones.
+
+    Returns
+    -------
+    runs : dict
+        Study name -> :class:`StudyRun`.
+    interrupted : bool
+        True when a sweep was interrupted (the later ones did not run).
+    """
+    from ..study.spec import load_study
+    from ..study.store import ResultStore
+    from ..study.sweep import run_sweep
+
+    studies = [(load_study(f), False) for f in files]  # every file checked before anything runs
+    supp_dir = results_dir / "supplementary"
+    for name, text in SUPPLEMENTARY.items():
+        path = supp_dir / f"{name}.yaml"
+        if not path.exists() or path.read_text() != text:
+            supp_dir.mkdir(parents=True, exist_ok=True)
+            path.write_text(text)
+        studies.append((load_study(path), True))
+    runs: dict[str, StudyRun] = {}
+    for study, supp in studies:
+        out = results_dir / study.name
+        if log:
+            log(f"report: {study.name}: {len(study.cases)} cases -> {out}")
+        s = run_sweep(study, out, executor=executor, jobs=jobs, scheduler=scheduler, force=force, progress=progress)
+        if s.interrupted:
+            return runs, True
+        store = ResultStore(out)
+        frame = _with_constants(store.read(), study)
+        runs[study.name] = StudyRun(study.name, study.path, out, frame, store.metadata(), s.rows, s.units, s.ran,
+                                    s.reused, s.failed, s.wall_time_s, frame["status"].value_counts().to_dict(), supp)
+    return runs, False
+
+
+def _symmetric(model: Any) -> Any:
+    """The same model with its stiffness symmetrised, (K + K^T)/2: the bearings' cross-coupled
+    (circulatory) stiffness removed, everything else kept."""
+    from ..eigen import EigenModel
+
+    def matrices(omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        M, C, K = model.matrices(omega)
+        return M, C, 0.5 * (K + K.T)
+
+    return EigenModel(matrices, model.orbit_dofs, model.reference_node)
+
+
+def run_eigen_set(results_dir: Path, rpm: np.ndarray, log: Log = None
+                  ) -> tuple[dict[str, EigenTable], dict[str, EigenTable], dict[str, Any]]:
+    """The eigen analysis of the rotor and the four configurations at T_s = 0.2 s, mu = 0.1,
+    and of the same models with symmetrised stiffness; mode tables go to ``results_dir/eigen``.
+
+    Returns
+    -------
+    eigen, symmetric : dict
+        Configuration -> :class:`EigenTable`.
+    info : dict
+        The overrides and the speed grid.
+    """
+    from ..config import load_config
+    from ..eigen import analyse
+    from ..eigen_run import EigenReport, eigen_model
+    from ..threads import one_blas_thread
+
+    cfg = load_config([], list(EIGEN_SET))
+    eigen: dict[str, EigenTable] = {}
+    symmetric: dict[str, EigenTable] = {}
+    out = results_dir / "eigen"
+    for conf in EIGEN_CONFIGURATIONS:
+        if log:
+            log(f"report: eigen {conf}: {len(rpm)} speeds")
+        model = eigen_model(cfg, conf)
+        with one_blas_thread():
+            rep = EigenReport(analyse(model, rpm), conf, cfg)
+            sym = EigenReport(analyse(_symmetric(model), rpm), conf, cfg)
+        path = rep.write_modes(out / f"{conf}.parquet")
+        sym.write_modes(out / f"{conf}-symmetric-stiffness.parquet")
+        eigen[conf] = eigen_table_from_frame(rep.modes_frame(), rep.metadata(), str(path))[0]
+        symmetric[conf] = eigen_table_from_frame(sym.modes_frame(), sym.metadata(), str(path))[0]
+    info = {"set": list(EIGEN_SET), "rpm": [float(rpm[0]), float(rpm[-1])], "n_speeds": len(rpm),
+            "step_rpm": float(rpm[1] - rpm[0]) if len(rpm) > 1 else None}
+    return eigen, symmetric, info
