@@ -33,3 +33,17 @@ def assert_input_error(proc: subprocess.CompletedProcess, *needles: str) -> str:
     for n in needles:
         assert n in err, (n, err)
     return err
+
+
+def write_study(directory: Path, text: str, name: str = "study.yaml") -> Path:
+    """Write a study file for a test."""
+    f = directory / name
+    f.write_text(text)
+    return f
+
+
+def table(directory: Path):
+    """A results table without its wall times (the one column that may differ)."""
+    from rfbi_cli.study.store import ResultStore
+
+    return ResultStore(directory).read().drop(columns=["wall_time_s"])

@@ -22,7 +22,7 @@ from rfbi_cli.study.spec import load_study
 from rfbi_cli.study.store import ResultStore
 from rfbi_cli.study.sweep import plan, run_sweep
 
-from .conftest import ROOT, assert_input_error
+from .conftest import ROOT, assert_input_error, table, write_study
 
 SMALL = """\
 name: small
@@ -38,14 +38,6 @@ sweep:
 """
 
 
-def write_study(directory: Path, text: str, name: str = "study.yaml") -> Path:
-    f = directory / name
-    f.write_text(text)
-    return f
-
-
-def table(directory: Path) -> pd.DataFrame:
-    return ResultStore(directory).read().drop(columns=["wall_time_s"])
 
 
 def run(*args: str, env: dict | None = None, cwd: Path | None = None) -> subprocess.CompletedProcess:

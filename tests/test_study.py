@@ -23,7 +23,7 @@ from rfbi_cli.study.spec import load_study
 from rfbi_cli.study.store import ResultStore
 from rfbi_cli.study.sweep import run_sweep
 
-from .conftest import ROOT, assert_input_error
+from .conftest import ROOT, assert_input_error, table, write_study
 
 SMALL = """\
 name: small
@@ -39,14 +39,6 @@ sweep:
 """
 
 
-def write_study(tmp_path: Path, text: str, name: str = "study.yaml") -> Path:
-    f = tmp_path / name
-    f.write_text(text)
-    return f
-
-
-def table(directory: Path) -> pd.DataFrame:
-    return ResultStore(directory).read().drop(columns=["wall_time_s"])
 
 
 # --------------------------------------------------------------------------- expansion

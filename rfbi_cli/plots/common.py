@@ -7,9 +7,14 @@ from collections.abc import Iterable
 from functools import lru_cache
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 from matplotlib.figure import Figure
 
 from ..errors import InputError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: File formats a figure can be written as, by suffix.
 FORMATS = {".png": "png", ".svg": "svg"}
@@ -109,3 +114,21 @@ def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, format=fmt, dpi=dpi, bbox_inches="tight")
     return path
+
+
+def read_table(path: str | Path, what: str) -> tuple["pd.DataFrame", dict]:
+    """A Parquet (with rfbi's metadata) or CSV table; a missing or unreadable file is one
+    :class:`InputError` naming it."""
+    import pandas as pd
+
+    from ..tables import read_metadata
+
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"no such {what}", str(p))
+    try:
+        if p.suffix.lower() == ".csv":
+            return pd.read_csv(p), {}
+        return pd.read_parquet(p), read_metadata(p)
+    except Exception as exc:  # pyarrow / pandas errors vary: one line
+        raise InputError(f"not a readable table ({type(exc).__name__})", str(p)) from None

@@ -21,6 +21,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from ..errors import InputError
+from .common import read_table
 
 #: Columns a mode table must have.
 MODE_COLUMNS = ("rpm", "mode", "damped_frequency_hz", "whirl", "max_real_part")
@@ -147,20 +148,10 @@ def eigen_table_from_frame(frame: pd.DataFrame, meta: Mapping[str, Any], source:
 
 def load_eigen(paths: Sequence[str | Path]) -> list[EigenTable]:
     """Read mode tables (``.parquet`` with metadata, or ``.csv``)."""
-    from ..tables import read_metadata
-
     tables: list[EigenTable] = []
     for p in paths:
         p = Path(p)
-        if not p.is_file():
-            raise InputError("no such eigen table", str(p))
-        try:
-            if p.suffix.lower() == ".csv":
-                frame, meta = pd.read_csv(p), {}
-            else:
-                frame, meta = pd.read_parquet(p), read_metadata(p)
-        except Exception as exc:  # pyarrow / pandas errors vary: one line
-            raise InputError(f"not a readable table ({type(exc).__name__})", str(p)) from None
+        frame, meta = read_table(p, "eigen table")
         tables.extend(eigen_table_from_frame(frame, meta, str(p)))
     return tables
 

@@ -15,8 +15,9 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from ..errors import InputError
+from ..motions import G
+from .common import read_table
 
-G = 9.81
 #: Columns a history table must have (those ``rfbi run --history`` writes).
 HISTORY_COLUMNS = ("time_s", "disk_acc", "slip_machine", "slip_building", "phase_machine", "phase_building")
 #: Colour of each isolator phase in the phase strip.
@@ -71,20 +72,10 @@ def runs_from_frame(frame: pd.DataFrame, meta: Mapping[str, Any], source: str,
 def load_history(paths: Sequence[str | Path], configurations: Sequence[str] | None = None) -> list[HistoryRun]:
     """Read history tables (``.parquet`` or ``.csv``); every configuration that is asked for
     must be in at least one of them."""
-    from ..tables import read_metadata
-
     runs: list[HistoryRun] = []
     for p in paths:
         p = Path(p)
-        if not p.is_file():
-            raise InputError("no such history table", str(p))
-        try:
-            if p.suffix.lower() == ".csv":
-                frame, meta = pd.read_csv(p), {}
-            else:
-                frame, meta = pd.read_parquet(p), read_metadata(p)
-        except Exception as exc:  # pyarrow / pandas errors vary: one line
-            raise InputError(f"not a readable table ({type(exc).__name__})", str(p)) from None
+        frame, meta = read_table(p, "history table")
         confs = configurations
         if configurations and len(paths) > 1 and "configuration" in frame.columns:
             confs = [c for c in configurations if c in set(frame["configuration"])] or list(configurations)
