@@ -18,7 +18,12 @@ the maxima over the sub-grid and the events, each refined at the end to the true
 extremum between its neighbouring samples (a root of the output's derivative).
 
 The per-phase work (eigen-decomposition, output maps, the sub-grid exponentials) is
-cached by phase and step length, so the inner loop does no per-DOF Python work.
+cached by phase and step length (and, through ``shared_phases``, across cases with the
+same phase matrices). Event-free intervals run in compiled code (:mod:`.kernels`, on one
+mode of each conjugate pair); an interval with an event is handled here, its samples and
+its root finding compiled too. ``SolverOptions(compiled=False)`` runs the same algorithm
+in numpy alone (it is also the path for histories and the energy account); a test holds
+the two equal.
 """
 
 from __future__ import annotations
@@ -282,11 +287,7 @@ class _Run:
         return _State(t, z, v)
 
     def outputs_now(self, m: ModalPhase, st: _State, u: np.ndarray) -> np.ndarray:
-        return self.outputs_of(m, self.eta_of(m, st)[:, None], u[:, None], self.offset(m, st))[:, 0]
-
-    @staticmethod
-    def outputs_of(m: ModalPhase, eta, u, offset) -> np.ndarray:
-        return m.outputs(eta, u, offset)
+        return m.outputs(self.eta_of(m, st)[:, None], u[:, None], self.offset(m, st))[:, 0]
 
     # ------------------------------------------------------------------ switching
     def switch_rows(self, key: tuple[int, ...]) -> list[tuple[int, str]]:
@@ -307,11 +308,6 @@ class _Run:
             else:
                 rows += [(j, "landing")]
         return rows
-
-    def switch_value(self, m: ModalPhase, row: int, eta0, b0, b1, u0, s, off, tau: float) -> float:
-        eta = m.eta_at(eta0, b0, b1, tau)
-        u = (u0 + s * tau)[:, None]
-        return float(self.ssel(m.key)[row] @ m.outputs(eta, u, off)[:, 0])
 
     def resolve(self, key: tuple[int, ...], st: _State, u: np.ndarray,
                 event: tuple[int, str] | None) -> tuple[tuple[int, ...], _State]:
