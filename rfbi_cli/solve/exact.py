@@ -583,10 +583,17 @@ class _Run:
                 self.energy.add(m, self.z, eta0, b0, b1, u0, slope, np.concatenate([[0.0], tau[:j][tau[:j] < tau_e], [tau_e]]))
             # samples before the event, then the left limit at the event
             self.take(m, key, t0, tau[:j], Y[:, :j], eta0, b0, b1, u0, slope, off)
-            eta_e = m.eta_at(eta0, b0, b1, tau_e)[:, 0]
             u_e = u0 + slope * tau_e
-            self.take(m, key, t0, np.array([tau_e]), m.outputs(eta_e[:, None], u_e[:, None], off),
-                      eta0, b0, b1, u0, slope, off)
+            if self.opts.compiled:
+                from .kernels import sample
+
+                Y_e, er = sample(np.array([tau_e]), m.lam[m.red], eta0[m.red], b0[m.red], b1[m.red],
+                                 m.Cm_red, m.Du, off, u0, slope)
+                eta_e = m.expand(er[:, 0])
+            else:
+                eta_e = m.eta_at(eta0, b0, b1, tau_e)[:, 0]
+                Y_e = m.outputs(eta_e[:, None], u_e[:, None], off)
+            self.take(m, key, t0, np.array([tau_e]), Y_e, eta0, b0, b1, u0, slope, off)
             st = self.state_from(m, eta_e, t0 + tau_e, _State(t0, self.z, self.z))
             new_key, st = self.resolve(key, st, u_e, self.switch_rows(key)[row])
             self.events += 1
