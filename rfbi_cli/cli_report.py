@@ -151,8 +151,9 @@ def report(
         typer.echo("rfbi: interrupted; the tables keep every finished case (rerun to resume)", err=True)
         raise typer.Exit(130)
     for s in result.sweeps:
-        typer.echo(f"{s.name}: {s.rows} rows ({s.ran} ran, {s.reused} reused, {s.failed} failed) "
-                   f"in {s.wall_time_s:.1f} s -> {s.out_dir}")
+        w = s.sweep
+        typer.echo(f"{s.name}: {w.rows} rows ({w.ran} ran, {w.reused} reused, {w.failed} failed) "
+                   f"in {w.wall_time_s:.1f} s -> {s.out_dir}")
     counts = result.verdict_counts()
     typer.echo("findings: " + ", ".join(f"{n} {v}" for v, n in counts.items()))
     typer.echo(f"wrote {result.markdown}, {result.html} and {len(result.figures)} figures")

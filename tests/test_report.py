@@ -268,7 +268,7 @@ def test_tiny_report_end_to_end(tmp_path):
     assert (results / "friction").is_dir() and (results / "eigen" / "fixed.parquet").is_file()
     assert "<h2 id=\"the-paper-s-findings\">" in (out / "index.html").read_text()
     again = build_report(studies, out, results_dir=results, rpm=np.array([1000.0, 2000.0, 2500.0]), jobs=1)
-    assert all(s.ran == 0 for s in again.sweeps)                 # resumed: nothing reruns
+    assert all(s.sweep.ran == 0 for s in again.sweeps)           # resumed: nothing reruns
     assert [f.verdict for f in again.findings] == [f.verdict for f in res.findings]
 
 

@@ -207,8 +207,8 @@ def metadata_blocks(runs: Mapping[str, StudyRun], eigen_info: Mapping[str, Any],
     for r in runs.values():
         statuses = ", ".join(f"{n} {s}" for s, n in sorted(r.statuses.items()))
         rows.append([f"`{r.name}`" + (" (supplementary)" if r.supplementary else ""), f"`{r.file}`",
-                     str(r.metadata.get("study_checksum", ""))[:12], str(r.rows), str(r.units), str(r.ran),
-                     str(r.reused), statuses, f"{_solver_time(r.frame):.1f}", f"{r.wall_time_s:.1f}"])
+                     str(r.metadata.get("study_checksum", ""))[:12], str(r.sweep.rows), str(r.sweep.units), str(r.sweep.ran),
+                     str(r.sweep.reused), statuses, f"{_solver_time(r.frame):.1f}", f"{r.sweep.wall_time_s:.1f}"])
     blocks.append(Table(["study", "file", "SHA-256", "rows", "runs", "ran", "reused", "rows by status",
                          "solver time [s]", "this sweep [s]"], rows))
     bad = [(r.name, row) for r in runs.values() for _, row in r.frame.iterrows() if row["status"] != "ok"]

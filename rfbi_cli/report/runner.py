@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -41,6 +41,9 @@ sweep:
 
 Log = Callable[[str], None] | None
 
+if TYPE_CHECKING:
+    from ..study.sweep import SweepSummary
+
 
 @dataclass
 class StudyRun:
@@ -51,13 +54,8 @@ class StudyRun:
     out_dir: Path
     frame: pd.DataFrame
     metadata: dict[str, Any]
-    rows: int
-    units: int
-    ran: int
-    reused: int
-    failed: int
-    wall_time_s: float
-    statuses: dict[str, int] = field(default_factory=dict)
+    sweep: "SweepSummary"  # rows, units, ran, reused, failed, wall_time_s of the sweep
+    statuses: dict[str, int] = field(default_factory=dict)  # of every row in the table
     supplementary: bool = False
 
 
@@ -124,8 +122,8 @@ def run_studies(files: Sequence[Path], results_dir: Path, *, executor: str = "pr
             return runs, True
         store = ResultStore(out)
         frame = _with_constants(store.read(), study)
-        runs[study.name] = StudyRun(study.name, study.path, out, frame, store.metadata(), s.rows, s.units, s.ran,
-                                    s.reused, s.failed, s.wall_time_s, frame["status"].value_counts().to_dict(), supp)
+        runs[study.name] = StudyRun(study.name, study.path, out, frame, store.metadata(), s,
+                                    frame["status"].value_counts().to_dict(), supp)
     return runs, False
 
 
