@@ -35,6 +35,7 @@ from scipy.linalg.lapack import dgetrs
 
 from . import register
 from ..isolator import FREE, SLIP_NEG, SLIP_POS, STICK, next_phase
+from ..system import Phase
 from .base import Excitation, HistoryBuffer, PeakTracker, SolveResult, SolverOptions, TransitionCounter, journal_verdict
 
 #: Newmark parameters (average acceleration: unconditionally stable, no numerical damping).
@@ -77,12 +78,7 @@ class _PhaseData:
     acc: np.ndarray  # z_f'' in X
     zero: np.ndarray  # z', z'' of the DOFs that do not move (stuck and locked)
     stuck: np.ndarray  # z of the stuck isolator DOFs
-    M: np.ndarray
-    C: np.ndarray
-    K: np.ndarray
-    Bu: np.ndarray
-    Ax: np.ndarray
-    Au: np.ndarray
+    phase: Phase  # M, C, K, Bu, Ax, Au of the phase
     load: np.ndarray | None
     load_acc: np.ndarray | None  # M^-1 load
 
@@ -108,9 +104,10 @@ class _Stepper:
         """Factorise ``K + gamma/(beta dt) C + 1/(beta dt^2) M`` of the phase."""
         c1, c2, c3 = 1.0 / (BETA * dt**2), 1.0 / (BETA * dt), 1.0 / (2.0 * BETA) - 1.0
         c4, c5, c6 = GAMMA / (BETA * dt), GAMMA / BETA - 1.0, dt * (GAMMA / (2.0 * BETA) - 1.0)
-        keff = pd.K + c4 * pd.C + c1 * pd.M
-        Q = np.hstack([c1 * pd.M + c4 * pd.C, c2 * pd.M + c5 * pd.C, c3 * pd.M + c6 * pd.C])
-        return cls(dt, len(pd.free), pd.idx3, sla.lu_factor(keff), Q, pd.Bu, pd.load, pd.stuck, c1, c2, c3)
+        ph = pd.phase
+        keff = ph.K + c4 * ph.C + c1 * ph.M
+        Q = np.hstack([c1 * ph.M + c4 * ph.C, c2 * ph.M + c5 * ph.C, c3 * ph.M + c6 * ph.C])
+        return cls(dt, len(pd.free), pd.idx3, sla.lu_factor(keff), Q, ph.Bu, pd.load, pd.stuck, c1, c2, c3)
 
     def step(self, X: np.ndarray, u1: np.ndarray, n: int) -> np.ndarray:
         """The state one step after ``X`` under the input ``u1`` at the step's end."""
@@ -243,7 +240,7 @@ class _Run:
         return _PhaseData(
             key=key, free=f, idx2=np.concatenate([f, n + f]), idx3=np.concatenate([f, n + f, 2 * n + f]),
             acc=2 * n + f, zero=np.concatenate([n + fixed, 2 * n + fixed]), stuck=stuck,
-            M=ph.M, C=ph.C, K=ph.K, Bu=ph.Bu, Ax=ph.Ax, Au=ph.Au, load=load, load_acc=load_acc,
+            phase=ph, load=load, load_acc=load_acc,
         )
 
     def stepper(self, key: tuple[int, ...], dt: float) -> _Stepper:
@@ -260,7 +257,7 @@ class _Run:
         pd = self.phase_data(key)
         out = X.copy()
         out[pd.zero] = 0.0
-        acc = pd.Ax @ out[pd.idx2] + pd.Au @ out[3 * self.n :]
+        acc = pd.phase.Ax @ out[pd.idx2] + pd.phase.Au @ out[3 * self.n :]
         if pd.load_acc is not None:
             acc += pd.load_acc @ out[pd.stuck]
         out[pd.acc] = acc
