@@ -84,6 +84,7 @@ def eigen(
     show: Annotated[int, typer.Option(help="Modes per speed to print.")] = 6,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print only the threshold summary.")] = False,
     summary_json: Annotated[Optional[Path], typer.Option("--summary-json", help="Write a JSON summary (threshold speed and status) for CI.")] = None,
+    jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", min=1, help="Threads (default: every core; the results do not depend on it).")] = None,
 ) -> None:
     """Eigenvalues, whirl, Campbell data and the threshold speed of instability.
 
@@ -105,7 +106,7 @@ def eigen(
     t0 = time.perf_counter()
     cfg = load_config(config or [], set_ or [])
     speeds = parse_rpm(rpm)
-    report = run_eigen(cfg, speeds, configuration, modes)
+    report = run_eigen(cfg, speeds, configuration, modes, jobs)
     if out is not None:
         report.write_modes(out)
     if campbell is not None:

@@ -11,14 +11,18 @@ a rigid base and every coupled configuration share it.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import os
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 import numpy as np
-import scipy.linalg as sla
 from scipy.optimize import brentq
 
 MatricesFn = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+_T = TypeVar("_T")
+_R = TypeVar("_R")
 
 RPM_TO_RAD_S = 2.0 * np.pi / 60.0
 #: An eigenvalue whose imaginary part is below this [rad/s] is overdamped (no whirl).
@@ -67,8 +71,7 @@ class Modes:
 def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     """First-order state matrix ``[[0, I], [-M^-1 K, -M^-1 C]]`` (paper Eq. 23)."""
     n = M.shape[0]
-    lu = sla.lu_factor(M)
-    rhs = sla.lu_solve(lu, np.hstack([K, C]))
+    rhs = np.linalg.solve(M, np.hstack([K, C]))
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
     A[n:, :n] = -rhs[:, :n]
@@ -76,14 +79,36 @@ def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     return A
 
 
+def default_jobs() -> int:
+    """Threads for an analysis: the cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def parallel_map(fn: Callable[[_T], _R], items: Iterable[_T], jobs: int) -> list[_R]:
+    """``[fn(x) for x in items]`` on ``jobs`` threads, in order.
+
+    numpy's LAPACK calls release the GIL, so independent speeds run on separate cores;
+    each call is the same single-threaded computation whatever ``jobs`` is, so the
+    results do not depend on it.
+    """
+    items = list(items)
+    if jobs <= 1 or len(items) < 2:
+        return [fn(x) for x in items]
+    with ThreadPoolExecutor(max_workers=min(jobs, len(items))) as pool:
+        return list(pool.map(fn, items))
+
+
 def max_real_part(model: EigenModel, omega: float) -> float:
     """Largest real part of the eigenvalues at ``omega`` [rad/s] (no eigenvectors)."""
-    return float(sla.eigvals(state_matrix(*model.matrices(omega)), check_finite=False).real.max())
+    return float(np.linalg.eigvals(state_matrix(*model.matrices(omega))).real.max())
 
 
 def _ranked_eigenvalues(model: EigenModel, omega: float) -> np.ndarray:
     """Eigenvalues (one per conjugate pair) sorted by natural frequency, as in :func:`modes_at`."""
-    lam = sla.eigvals(state_matrix(*model.matrices(omega)), check_finite=False)
+    lam = np.linalg.eigvals(state_matrix(*model.matrices(omega)))
     lam = lam[lam.imag > -OVERDAMPED_TOL]
     return lam[np.argsort(np.abs(lam), kind="stable")]
 
@@ -109,7 +134,7 @@ def whirl_ratio(ux: np.ndarray, uy: np.ndarray) -> np.ndarray:
 def modes_at(model: EigenModel, omega: float, n_modes: int | None = None) -> Modes:
     """Eigenvalues, frequencies, damping ratios and whirl at one speed."""
     A = state_matrix(*model.matrices(omega))
-    lam, vec = sla.eig(A, check_finite=False)
+    lam, vec = np.linalg.eig(A)  # numpy's releases the GIL (scipy's does not): see parallel_map
     keep = lam.imag > -OVERDAMPED_TOL  # one of each conjugate pair, and the real ones
     # a real eigenvalue appears once; drop exact duplicates of conjugates with |Im| < tol
     lam, vec = lam[keep], vec[:, keep]
@@ -162,11 +187,44 @@ class ThresholdSpeed:
         return f"already unstable at {rpm_min:g} rpm: the threshold speed lies below the range"
 
 
+def refine_root(f: Callable[[float], float], a: float, b: float, fa: float, fb: float, xtol: float) -> float:
+    """A root of ``f`` in ``[a, b]`` (``fa fb < 0``) to within ``xtol``.
+
+    The grid's linear interpolation is usually within ``xtol`` of the root of these
+    smooth curves, so ``f`` is tried first at that guess and one ``xtol`` beyond it on
+    the side of the root: a sign change there brackets the root in ``xtol`` at the cost
+    of two evaluations (the root is then the secant's within that bracket). Otherwise
+    Brent's method runs on the part of ``[a, b]`` that is still known to hold the root.
+
+    Examples
+    --------
+    >>> round(refine_root(lambda x: x * x - 2.0, 1.0, 2.0, -1.0, 2.0, 1e-6), 6)
+    1.414214
+    """
+    guess = a + (b - a) * fa / (fa - fb)
+    if not a < guess < b:
+        return brentq(f, a, b, xtol=xtol)
+    fg = f(guess)
+    if fg == 0.0:
+        return guess
+    if np.sign(fg) == np.sign(fa):  # the root lies above the guess
+        x1 = min(guess + xtol, b)
+        f1 = f(x1) if x1 < b else fb
+        if np.sign(f1) != np.sign(fg):
+            return guess + (x1 - guess) * fg / (fg - f1)
+        return brentq(f, x1, b, xtol=xtol) if x1 < b else b
+    x1 = max(guess - xtol, a)
+    f1 = f(x1) if x1 > a else fa
+    if np.sign(f1) != np.sign(fg):
+        return x1 + (guess - x1) * f1 / (f1 - fg)
+    return brentq(f, a, x1, xtol=xtol) if x1 > a else a
+
+
 def threshold_speed(model: EigenModel, rpm: np.ndarray, max_real: np.ndarray, xtol: float = 0.5) -> ThresholdSpeed:
     """Locate the first zero crossing of the largest real part by root finding.
 
-    The grid brackets the first sign change; Brent's method then refines it to ``xtol``
-    rpm (0.5 rpm: the speed is known to 1 rpm).
+    The grid brackets the first sign change; :func:`refine_root` then refines it to
+    ``xtol`` rpm (0.5 rpm: the speed is known to 1 rpm).
     """
     if max_real[0] >= 0.0:
         return ThresholdSpeed(None, "unstable")
@@ -174,9 +232,8 @@ def threshold_speed(model: EigenModel, rpm: np.ndarray, max_real: np.ndarray, xt
     if above.size == 0:
         return ThresholdSpeed(None, "stable")
     j = int(above[0])
-    root = brentq(
-        lambda r: max_real_part(model, r * RPM_TO_RAD_S), float(rpm[j - 1]), float(rpm[j]), xtol=xtol
-    )
+    root = refine_root(lambda r: max_real_part(model, r * RPM_TO_RAD_S), float(rpm[j - 1]), float(rpm[j]),
+                       float(max_real[j - 1]), float(max_real[j]), xtol)
     return ThresholdSpeed(float(root), "found")
 
 
@@ -224,37 +281,42 @@ class EigenResult:
         return {k: np.asarray(v) for k, v in cols.items()}
 
 
-def critical_speeds(model: EigenModel, rpm: np.ndarray, modes: list[Modes], n_modes: int | None) -> list[CriticalSpeed]:
+def critical_speeds(model: EigenModel, rpm: np.ndarray, modes: list[Modes], n_modes: int | None,
+                    jobs: int = 1) -> list[CriticalSpeed]:
     """Crossings of each mode's whirl frequency with the 1X line, refined by root finding.
 
     Modes are followed by their rank in natural frequency; where a bracket fails to hold
-    under refinement (two modes swap rank), the grid's linear interpolation is used.
+    under refinement (two modes swap rank), the grid's linear interpolation is used. The
+    crossings are refined independently, on ``jobs`` threads.
     """
-    out: list[CriticalSpeed] = []
+    brackets: list[tuple[int, int, float, float]] = []  # (mode rank, grid index, gap at j, at j + 1)
     n = min(len(m.eigenvalues) for m in modes)
     for k in range(n):
         f = np.array([m.damped_frequency_rad_s[k] for m in modes]) / (2 * np.pi)
         g = f - rpm / 60.0
         for j in np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)[0]:
-            if f[j] <= 0 or f[j + 1] <= 0:
-                continue
+            if f[j] > 0 and f[j + 1] > 0:
+                brackets.append((k, int(j), float(g[j]), float(g[j + 1])))
 
-            def gap(r: float, k: int = k) -> float:
-                return _ranked_eigenvalues(model, r * RPM_TO_RAD_S)[k].imag / (2 * np.pi) - r / 60.0
+    def refine(item: tuple[int, int, float, float]) -> CriticalSpeed:
+        k, j, ga, gb = item
 
-            a, b = float(rpm[j]), float(rpm[j + 1])
-            try:
-                root = brentq(gap, a, b, xtol=0.5) if gap(a) * gap(b) < 0 else None
-            except ValueError:
-                root = None
-            if root is None:
-                root = a + (b - a) * g[j] / (g[j] - g[j + 1])
-            m = modes_at(model, root * RPM_TO_RAD_S, n_modes)
-            out.append(CriticalSpeed(float(root), k + 1, float(root / 60.0), m.whirl[k]))
-    return sorted(out, key=lambda c: c.rpm)
+        def gap(r: float) -> float:
+            return _ranked_eigenvalues(model, r * RPM_TO_RAD_S)[k].imag / (2 * np.pi) - r / 60.0
+
+        a, b = float(rpm[j]), float(rpm[j + 1])
+        try:
+            root = refine_root(gap, a, b, ga, gb, 0.5)
+        except ValueError:  # the rank-k mode changed between the grid and the refinement
+            root = a + (b - a) * ga / (ga - gb)
+        m = modes_at(model, root * RPM_TO_RAD_S, n_modes)
+        return CriticalSpeed(float(root), k + 1, float(root / 60.0), m.whirl[k])
+
+    return sorted(parallel_map(refine, brackets, jobs), key=lambda c: c.rpm)
 
 
-def analyse(model: EigenModel, rpm: Sequence[float], n_modes: int | None = None) -> EigenResult:
+def analyse(model: EigenModel, rpm: Sequence[float], n_modes: int | None = None,
+            jobs: int | None = None) -> EigenResult:
     """Modes at every speed, the threshold speed, and the critical speeds.
 
     Parameters
@@ -264,6 +326,9 @@ def analyse(model: EigenModel, rpm: Sequence[float], n_modes: int | None = None)
         Speeds [rpm], increasing, all > 0.
     n_modes : int, optional
         Keep the lowest ``n_modes`` modes per speed (all when None).
+    jobs : int, optional
+        Threads for the speeds and the root searches (default: every core this process
+        may use). The results are the same for any value.
 
     Examples
     --------
@@ -279,10 +344,17 @@ def analyse(model: EigenModel, rpm: Sequence[float], n_modes: int | None = None)
     'stable'
     """
     rpm = np.asarray(rpm, dtype=float)
-    modes = [modes_at(model, r * RPM_TO_RAD_S, n_modes) for r in rpm]
+    jobs = default_jobs() if jobs is None else max(1, int(jobs))
+    modes = parallel_map(lambda r: modes_at(model, r * RPM_TO_RAD_S, n_modes), rpm, jobs)
     max_real = np.array([m.max_real for m in modes])
-    thr = threshold_speed(model, rpm, max_real)
-    crit = critical_speeds(model, rpm, modes, n_modes) if len(rpm) > 1 else []
+    if jobs > 1 and len(rpm) > 1:  # the threshold search beside the critical speeds' refinement
+        with ThreadPoolExecutor(max_workers=1) as pool:
+            pending = pool.submit(threshold_speed, model, rpm, max_real)
+            crit = critical_speeds(model, rpm, modes, n_modes, jobs)
+            thr = pending.result()
+    else:
+        thr = threshold_speed(model, rpm, max_real)
+        crit = critical_speeds(model, rpm, modes, n_modes) if len(rpm) > 1 else []
     return EigenResult(rpm, modes, max_real, thr, crit)
 
 

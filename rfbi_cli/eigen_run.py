@@ -106,10 +106,11 @@ class EigenReport:
         return "\n".join(lines)
 
 
-def run_eigen(cfg: Config, rpm: np.ndarray, configuration: str = "rotor", n_modes: int | None = None) -> EigenReport:
-    """Analyse ``configuration`` of ``cfg`` at the speeds ``rpm``."""
+def run_eigen(cfg: Config, rpm: np.ndarray, configuration: str = "rotor", n_modes: int | None = None,
+              jobs: int | None = None) -> EigenReport:
+    """Analyse ``configuration`` of ``cfg`` at the speeds ``rpm`` (on ``jobs`` threads, default every core)."""
     from .threads import one_blas_thread
 
     model = eigen_model(cfg, configuration)
     with one_blas_thread():
-        return EigenReport(analyse(model, rpm, n_modes), configuration, cfg)
+        return EigenReport(analyse(model, rpm, n_modes, jobs), configuration, cfg)

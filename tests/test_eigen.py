@@ -36,6 +36,28 @@ def test_default_machine_threshold_near_2440_rpm(default_model):
     assert lo < 0 < hi
 
 
+def test_results_do_not_depend_on_the_thread_count(default_model):
+    rpm = np.arange(1000, 2601, 100.0)
+    one, two = eigen.analyse(default_model, rpm, jobs=1), eigen.analyse(default_model, rpm, jobs=2)
+    for a, b in zip(one.modes, two.modes):
+        np.testing.assert_array_equal(a.eigenvalues, b.eigenvalues)
+        assert a.whirl == b.whirl
+    assert one.threshold == two.threshold
+    assert one.critical_speeds == two.critical_speeds
+
+
+@pytest.mark.parametrize("f, root", [
+    (lambda x: x - 1.3, 1.3),  # linear: the interpolated guess is the root
+    (lambda x: np.exp(4 * x) - 30.0, np.log(30.0) / 4),  # convex: the root lies above the guess
+    (lambda x: 3.0 - np.exp(4 * (2 - x)), 2 - np.log(3.0) / 4),  # the root lies below the guess
+    (lambda x: np.tanh(50 * (x - 1.02)), 1.02),  # the guess is far off: Brent's method takes over
+])
+def test_refine_root_within_tolerance(f, root):
+    a, b, xtol = 0.5, 2.0, 1e-4
+    x = eigen.refine_root(f, a, b, f(a), f(b), xtol)
+    assert abs(x - root) <= xtol
+
+
 def test_threshold_status_stable_and_unstable(default_model):
     assert eigen.analyse(default_model, [600.0, 900.0, 1200.0]).threshold.status == "stable"
     assert eigen.analyse(default_model, [2600.0, 2800.0]).threshold.status == "unstable"
