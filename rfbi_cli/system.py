@@ -223,6 +223,7 @@ class Phase:
     Bu: np.ndarray
     Ax: np.ndarray
     Au: np.ndarray
+    _maps: tuple | None = field(default=None, repr=False)
 
     @classmethod
     def build(cls, sys: CoupledSystem, phases: tuple[int, ...]) -> "Phase":
@@ -262,7 +263,10 @@ class Phase:
         return np.vstack([np.zeros((self.n, 3)), self.Au])
 
     def output_maps(self, sys: CoupledSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(Cx, Du, Cs): ``y = Cx x + Du u + Cs z_stuck`` for every output of ``sys``."""
+        """(Cx, Du, Cs): ``y = Cx x + Du u + Cs z_stuck`` for every output of ``sys`` (cached:
+        a phase belongs to one system)."""
+        if self._maps is not None:
+            return self._maps
         f, n = self.free, self.n
         outs = sys.outputs
         Z = np.array([o.z for o in outs])
@@ -273,7 +277,8 @@ class Phase:
         Du = U + Aa[:, f] @ self.Au
         stuck = [j for j, ph in zip(sys.isolator_dofs, self.phases) if ph == STICK]
         Cs = Z[:, stuck] if stuck else np.zeros((len(outs), 0))
-        return Cx, Du, Cs
+        self._maps = (Cx, Du, Cs)
+        return self._maps
 
 
 def assemble(parts: Parts, configuration: str, omega: float) -> CoupledSystem:

@@ -69,6 +69,21 @@ def phi_functions(lam: np.ndarray, tau: np.ndarray | float) -> tuple[np.ndarray,
     return e, p1, p2
 
 
+def decomposition_error(A: np.ndarray, lam: np.ndarray, V: np.ndarray, Vinv: np.ndarray) -> float:
+    """Relative residual of ``A = V diag(lam) V^-1`` on two fixed probe vectors.
+
+    ``max |V lam V^-1 x - A x| / (||A||_inf ||x||_inf)``: O(n^2), where forming the
+    product in full would cost as much as a quarter of the decomposition itself.
+    """
+    if A.size == 0:
+        return 0.0
+    i = np.arange(A.shape[0])
+    X = np.column_stack([np.cos(1.0 + 0.7 * i), np.sin(0.3 + 1.9 * i)])
+    R = (V @ (lam[:, None] * (Vinv @ X))).real - A @ X
+    scale = max(float(np.abs(A).sum(axis=1).max()), 1.0) * float(np.abs(X).max())
+    return float(np.abs(R).max()) / scale
+
+
 @dataclass
 class ModalPhase:
     """A phase in modal form, with its output maps and cached sub-grid factors."""
@@ -155,7 +170,7 @@ class ModalPhase:
         else:
             lam, V = sla.eig(ph.A, check_finite=False)
             Vinv = np.linalg.inv(V)
-        err = np.abs(V @ (lam[:, None] * Vinv) - ph.A).max() / max(np.abs(ph.A).max(), 1.0) if ph.A.size else 0.0
+        err = decomposition_error(ph.A, lam, V, Vinv)
         if not np.isfinite(err) or err > 1e-6:
             raise FloatingPointError(f"the phase {key} state matrix is not diagonalisable accurately ({err:.1e})")
         Cx, Du, Cs = ph.output_maps(system)
@@ -286,8 +301,15 @@ class _Run:
         v[m.free] = x[n:]
         return _State(t, z, v)
 
-    def outputs_now(self, m: ModalPhase, st: _State, u: np.ndarray) -> np.ndarray:
-        return m.outputs(self.eta_of(m, st)[:, None], u[:, None], self.offset(m, st))[:, 0]
+    def outputs_now(self, key: tuple[int, ...], st: _State, u: np.ndarray) -> np.ndarray:
+        """Every output at a state, from the phase's real output maps: no decomposition is
+        needed, so a phase that is only tried at an event is never diagonalised."""
+        ph = self.sys.phase(key)
+        Cx, Du, Cs = ph.output_maps(self.sys)
+        y = Cx @ np.concatenate([st.z[ph.free], st.v[ph.free]]) + Du @ u
+        if Cs.shape[1]:
+            y += Cs @ st.z[[j for j, p in zip(self.sys.isolator_dofs, key) if p == STICK]]
+        return y
 
     # ------------------------------------------------------------------ switching
     def switch_rows(self, key: tuple[int, ...]) -> list[tuple[int, str]]:
@@ -384,8 +406,7 @@ class _Run:
             st.v[self.sys.isolator_dofs[j]] = 0.0
 
     def force_and_normal(self, key: tuple[int, ...], j: int, st: _State, u: np.ndarray) -> tuple[float, float]:
-        m = self.mp(key)
-        Y = self.outputs_now(m, st, u)
+        Y = self.outputs_now(key, st, u)
         name = self.isos[j].name
         return float(Y[self.idx[f"stick_force_{name}"]]), float(Y[self.idx[f"normal_{name}"]])
 
@@ -679,7 +700,7 @@ class _Run:
             self.history.add(t0 + tau, Y, key)
 
     def offer_point(self, m, st: _State, u: np.ndarray) -> np.ndarray:
-        Y = self.outputs_now(m, st, u)[:, None]
+        Y = self.outputs_now(m.key, st, u)[:, None]
         self.tracker.update(np.array([st.t]), Y)
         if self.history is not None:
             self.history.add(np.array([st.t]), Y, m.key)
