@@ -84,6 +84,20 @@ def decomposition_error(A: np.ndarray, lam: np.ndarray, V: np.ndarray, Vinv: np.
     return float(np.abs(R).max()) / scale
 
 
+def segment_taus(t_k: float, h: float, n_sub: int, t0: float) -> np.ndarray:
+    """Sample times, relative to ``t0``, of the rest of the interval ``[t_k, t_k + h]``:
+    the sub-grid points ``t_k + j h / n_sub`` after ``t0``, and the interval's end.
+
+    Examples
+    --------
+    >>> segment_taus(0.0, 1.0, 4, 0.3).round(12).tolist()
+    [0.2, 0.45, 0.7]
+    """
+    j0 = int(np.floor((t0 - t_k) / h * n_sub + 1e-9)) + 1
+    tau = np.append(t_k + h * np.arange(j0, n_sub) / n_sub - t0, (t_k + h) - t0)
+    return tau[tau > 0]
+
+
 @dataclass
 class ModalPhase:
     """A phase in modal form, with its output maps and cached sub-grid factors."""
@@ -168,8 +182,13 @@ class ModalPhase:
         if ph.A.size == 0:  # nothing moves relative to the ground in this phase
             lam, V, Vinv = np.zeros(0, complex), np.zeros((0, 0), complex), np.zeros((0, 0), complex)
         else:
-            lam, V = sla.eig(ph.A, check_finite=False)
-            Vinv = np.linalg.inv(V)
+            # the left eigenvectors come almost free with the right ones (dgeev), and
+            # scaled by w_i^H v_i they are the rows of V^-1; inverting V costs a fifth of
+            # the eig and is the fallback when the eigenvalues are too close for that
+            lam, W, V = sla.eig(ph.A, left=True, check_finite=False)
+            Vinv = W.conj().T / np.sum(W.conj() * V, axis=0)[:, None]
+            if not decomposition_error(ph.A, lam, V, Vinv) <= 1e-9:
+                Vinv = np.linalg.inv(V)
         err = decomposition_error(ph.A, lam, V, Vinv)
         if not np.isfinite(err) or err > 1e-6:
             raise FloatingPointError(f"the phase {key} state matrix is not diagonalisable accurately ({err:.1e})")
@@ -438,6 +457,7 @@ class _Run:
         compiled = self.opts.compiled and self.history is None and self.energy is None
         K = len(t) - 1
         k = 0
+        event_interval, events_here = -1, 0
         try:
             while k < K:
                 if self.opts.time_limit is not None and time.perf_counter() - started > self.opts.time_limit:
@@ -450,6 +470,15 @@ class _Run:
                         message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {self.t:.3f} s"
                         break
                     if code == DONE:
+                        continue
+                    if code == EVENT:  # handled; go on from the event, in the same interval
+                        events_here = events_here + 1 if k == event_interval else 1
+                        event_interval = k
+                        if events_here > 10 * MAX_EVENTS_AT_ONE_TIME:
+                            raise FloatingPointError(f"too many events in one interval at t = {self.t:.6f} s (chattering)")
+                        if self.t >= float(t[k + 1]):
+                            self.t = float(t[k + 1])
+                            k += 1
                         continue
                 h = float(t[k + 1] - t[k])
                 if h > 0:
@@ -474,59 +503,119 @@ class _Run:
         )
 
     def advance_compiled(self, k: int, k_stop: int) -> tuple[int, int]:
-        """Event-free intervals from ``k`` in compiled code (:func:`.kernels.advance`)."""
+        """From ``self.t`` (in interval ``k``) in compiled code (:func:`.kernels.advance`),
+        up to ``t[k_stop]`` or the first event, which is then handled here."""
         exc, m = self.exc, self.m
         t, ax, ay = exc.t, exc.ax, exc.ay
         h = float(t[k + 1] - t[k])
         if h <= 0:
             return IRREGULAR, k
         n_sub = self.method._substeps(h)
-        tau = m.grid(h, n_sub)[0]
         e, p1, p2 = m.grid_red(h, n_sub)
-        if self.pending:  # a best sample at the end of the last segment: bracket this interval's start
-            u0, slope = self._inputs(k, h)
-            ctx = (m, float(t[k]), tau, self.eta, m.Bm @ u0, m.Bm @ slope, u0, slope, self.off)
-            for c in self.pending:
-                self.brackets[c].append((ctx, 0.0, float(tau[0])))
-            self.pending = []
         n_out, mr = len(self.names), len(m.red)
         best_k = np.full(n_out, -1)
-        best_j = np.zeros(n_out, dtype=np.int64)
+        best_ts, best_lo, best_hi = np.zeros(n_out), np.zeros(n_out), np.zeros(n_out)
+        best_last = np.zeros(n_out, dtype=np.bool_)
         best_eta = np.zeros((n_out, mr), dtype=complex)
         best_next = np.zeros((n_out, mr), dtype=complex)
+        t0, eta0_full = self.t, self.eta
         eta = np.ascontiguousarray(self.eta[m.red])
         before = self.tracker.peak.copy()
         mins = np.array([self.min_normal[n] for n in self.iso_names])
         last = self.last_Y.copy()
+        seg = np.zeros(2)
         from .kernels import advance
 
-        code, kr = advance(k, k_stop, t, ax, ay, h, e, p1, p2, m.Bm_red, m.Cm_red, m.Du, self.off,
-                           self.ssel(self.key), eta, self.tracker.peak, self.tracker.time, best_k, best_j,
-                           best_eta, best_next, self._jx, self._jy, self.tracker.journal_peak,
-                           self.tracker.journal_time, self._normal_idx, mins, self._lim_idx, self._lim_val, last)
+        code, kr = advance(k, t0, k_stop, t, ax, ay, h, e, p1, p2, m.lam[m.red], m.Bm_red, m.Cm_red, m.Du, self.off,
+                           self.ssel(self.key), eta, self.tracker.peak, self.tracker.time, best_k, best_ts,
+                           best_lo, best_hi, best_last, best_eta, best_next, self._jx, self._jy,
+                           self.tracker.journal_peak, self.tracker.journal_time, self._normal_idx, mins,
+                           self._lim_idx, self._lim_val, last, seg)
         done = kr + 1 if code == DIVERGED else kr
         self.steps += done - k
         for name, v in zip(self.iso_names, mins):
             self.min_normal[name] = float(v)
-        if done > k:
-            self.eta, self.t, self.last_Y = m.expand(eta), float(t[done]), last
+        event_first = code == EVENT and int(seg[1]) == 0  # nothing sampled in the segment before the event
+
+        def ctx_at(kk: int, ts: float, eta_full: np.ndarray) -> tuple:
+            u0, slope = self._inputs(kk, h)
+            u0 = u0 + slope * (ts - float(t[kk]))
+            return (m, ts, None, eta_full, m.Bm @ u0, m.Bm @ slope, u0, slope, self.off)
+
+        if self.pending and not ((code == EVENT or code == IRREGULAR) and kr == k and (event_first or code == IRREGULAR)):
+            # a best sample at the end of the previous segment: bracket this call's first one
+            first = ctx_at(k, t0, eta0_full)
+            tau0 = float(segment_taus(float(t[k]), h, n_sub, t0)[0])
+            for c in self.pending:
+                self.brackets[c].append((first, 0.0, tau0))
+            self.pending = []
+        self.open_brackets = []
         for c in np.nonzero(self.tracker.peak > before)[0]:
             c = int(c)
             if c not in self.refined or best_k[c] < 0:
                 continue
-            bk, bj = int(best_k[c]), int(best_j[c])
-            u0, slope = self._inputs(bk, h)
-            ctx = (m, float(t[bk]), tau, m.expand(best_eta[c]), m.Bm @ u0, m.Bm @ slope, u0, slope, self.off)
-            lo = float(tau[bj - 1]) if bj > 0 else 0.0
-            hi = float(tau[bj + 1]) if bj + 1 < n_sub else float(tau[bj])
-            self.brackets[c] = [(ctx, lo, hi)]
-            if bj == n_sub - 1 and bk + 1 < done:
-                u1, s1 = self._inputs(bk + 1, h)
-                nxt = (m, float(t[bk + 1]), tau, m.expand(best_next[c]), m.Bm @ u1, m.Bm @ s1, u1, s1, self.off)
-                self.brackets[c].append((nxt, 0.0, float(tau[0])))
-            elif bj == n_sub - 1:
-                self.pending.append(c)
+            bk, ts = int(best_k[c]), float(best_ts[c])
+            self.brackets[c] = [(ctx_at(bk, ts, m.expand(best_eta[c])), float(best_lo[c]), float(best_hi[c]))]
+            if code == EVENT and bk == kr:
+                self.open_brackets.append(c)  # its bracket may reach past the event: clamped there
+            if best_last[c] and bk + 1 < len(t) - 1:
+                nk = bk + 1
+                if kr > nk or (code == DIVERGED and kr >= nk) or (code == EVENT and kr == nk and not event_first):
+                    tau0 = float(h / n_sub)
+                    self.brackets[c].append((ctx_at(nk, float(t[nk]), m.expand(best_next[c])), 0.0, tau0))
+                    if code == EVENT and kr == nk:
+                        self.open_brackets.append(c)
+                else:
+                    self.pending.append(c)
+        if done > k or (code == EVENT and float(seg[0]) != t0):
+            self.eta = m.expand(eta)
+            self.t = float(t[done]) if code != EVENT else float(seg[0])
+            self.last_Y = last
+        if code == EVENT:
+            self.event_in_segment(kr, h, n_sub, int(seg[1]))
         return code, kr
+
+    def event_in_segment(self, k: int, h: float, n_sub: int, j: int) -> None:
+        """The event the compiled loop stopped at: sample ``j`` of the segment of interval
+        ``k`` that starts at ``self.t`` has a negative switching function."""
+        from .kernels import sample
+
+        m, key, eta0, off, t0 = self.m, self.key, self.eta, self.off, self.t
+        t_k = float(self.exc.t[k])
+        u_k, slope = self._inputs(k, h)
+        u0 = u_k + slope * (t0 - t_k)
+        b0, b1 = m.Bm @ u0, m.Bm @ slope
+        tau = segment_taus(t_k, h, n_sub, t0)
+        Y, _ = sample(tau[j:j + 1], m.lam[m.red], eta0[m.red], b0[m.red], b1[m.red], m.Cm_red, m.Du, off, u0, slope)
+        row = int(np.nonzero(self.ssel(key) @ Y[:, 0] < 0)[0][0])
+        tau_e = self.locate(m, row, eta0, b0, b1, u0, slope, off, tau, j)
+        for c in self.open_brackets:
+            self.brackets[c] = [(ctx, lo, min(hi, tau_e)) if ctx[1] == t0 else (ctx, lo, hi)
+                                for ctx, lo, hi in self.brackets[c]]
+        self.open_brackets = []
+        self.steps += 1
+        self.switch(m, key, t0, row, tau_e, eta0, b0, b1, u0, slope, off)
+        if t_k + h - self.t <= 1e-12 * h:
+            self.t = float(self.exc.t[k + 1])
+
+    def switch(self, m, key, t0, row, tau_e, eta0, b0, b1, u0, slope, off) -> None:
+        """At an event: the left limit into the peaks, the new phases, the right limit."""
+        u_e = u0 + slope * tau_e
+        if self.opts.compiled:
+            from .kernels import sample
+
+            Y_e, er = sample(np.array([tau_e]), m.lam[m.red], eta0[m.red], b0[m.red], b1[m.red],
+                             m.Cm_red, m.Du, off, u0, slope)
+            eta_e = m.expand(er[:, 0])
+        else:
+            eta_e = m.eta_at(eta0, b0, b1, tau_e)[:, 0]
+            Y_e = m.outputs(eta_e[:, None], u_e[:, None], off)
+        self.take(m, key, t0, np.array([tau_e]), Y_e, eta0, b0, b1, u0, slope, off)
+        st = self.state_from(m, eta_e, t0 + tau_e, _State(t0, self.z, self.z))
+        new_key, st = self.resolve(key, st, u_e, self.switch_rows(key)[row])
+        self.events += 1
+        self.enter(new_key, st)
+        self.last_Y = self.offer_point(self.m, st, u_e)  # the right limit
 
     def _inputs(self, k: int, h: float) -> tuple[np.ndarray, np.ndarray]:
         ax, ay = self.exc.ax, self.exc.ay
@@ -570,12 +659,7 @@ class _Run:
             m, key, eta0, off, t0 = self.m, self.key, self.eta, self.off, self.t
             u0 = u_k + slope * (t0 - t_k)
             b0, b1 = m.Bm @ u0, m.Bm @ slope
-            if t0 == t_k:
-                tau = m.grid(h, n_sub)[0]
-            else:
-                j0 = int(np.floor((t0 - t_k) / h * n_sub + 1e-9)) + 1
-                tau = np.append(t_k + h * np.arange(j0, n_sub) / n_sub - t0, t_end - t0)
-                tau = tau[tau > 0]
+            tau = m.grid(h, n_sub)[0] if t0 == t_k else segment_taus(t_k, h, n_sub, t0)
             if self.opts.compiled:
                 from .kernels import sample
 
@@ -602,27 +686,11 @@ class _Run:
             tau_e = self.locate(m, row, eta0, b0, b1, u0, slope, off, tau, j)
             if self.energy is not None:
                 self.energy.add(m, self.z, eta0, b0, b1, u0, slope, np.concatenate([[0.0], tau[:j][tau[:j] < tau_e], [tau_e]]))
-            # samples before the event, then the left limit at the event
-            self.take(m, key, t0, tau[:j], Y[:, :j], eta0, b0, b1, u0, slope, off)
-            u_e = u0 + slope * tau_e
-            if self.opts.compiled:
-                from .kernels import sample
-
-                Y_e, er = sample(np.array([tau_e]), m.lam[m.red], eta0[m.red], b0[m.red], b1[m.red],
-                                 m.Cm_red, m.Du, off, u0, slope)
-                eta_e = m.expand(er[:, 0])
-            else:
-                eta_e = m.eta_at(eta0, b0, b1, tau_e)[:, 0]
-                Y_e = m.outputs(eta_e[:, None], u_e[:, None], off)
-            self.take(m, key, t0, np.array([tau_e]), Y_e, eta0, b0, b1, u0, slope, off)
-            st = self.state_from(m, eta_e, t0 + tau_e, _State(t0, self.z, self.z))
-            new_key, st = self.resolve(key, st, u_e, self.switch_rows(key)[row])
-            self.events += 1
+            self.take(m, key, t0, tau[:j], Y[:, :j], eta0, b0, b1, u0, slope, off)  # the samples before the event
+            self.switch(m, key, t0, row, tau_e, eta0, b0, b1, u0, slope, off)
             events_here += 1
             if events_here > 10 * MAX_EVENTS_AT_ONE_TIME:
                 raise FloatingPointError(f"too many events in one interval at t = {t0:.6f} s (chattering)")
-            self.enter(new_key, st)
-            self.last_Y = self.offer_point(self.m, st, u_e)  # the right limit
             if t_end - self.t <= 1e-12 * h:
                 self.t = t_end
                 return

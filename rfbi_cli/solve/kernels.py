@@ -4,7 +4,8 @@
 sampling every output on the sub-grid, keeping the peaks (and where they were), the
 normal-force minima, and watching the switching functions; it stops at the first
 interval in which a switching function turns negative, leaving that interval to the
-Python code that locates the event and changes the phase. Conjugate modes are carried
+Python code that locates the event and changes the phase; the run then goes on from
+the event's time, inside the interval, in compiled code again. Conjugate modes are carried
 once (their outputs are twice the real part), so the loop runs over about half the modes.
 """
 
@@ -18,13 +19,46 @@ DONE, EVENT, IRREGULAR, DIVERGED = 0, 1, 2, 3
 
 
 @njit(cache=True, nogil=True)
-def advance(k0, k1, t, ax, ay, h, E, P1, P2, Bm, Cm, Du, off, Ssel, eta,
-            peak, ptime, best_k, best_j, best_eta, best_eta_next,
-            jx, jy, jpeak, jtime, normal_idx, min_normal, lim_idx, lim_val, last_y):  # pragma: no cover - compiled
-    """Advance from ``t[k0]`` towards ``t[k1]``; returns ``(code, k)``.
+def segment_taus(t_k, h, n_sub, t0, out):  # pragma: no cover - compiled
+    """Sample times (relative to ``t0``) of the rest of the interval ``[t_k, t_k + h]``
+    from ``t0``: the sub-grid points after ``t0`` and the interval's end; their count.
 
-    ``eta`` (reduced modal state) is updated in place: at ``t[k]`` for EVENT and
-    IRREGULAR (interval ``k`` not done), at ``t[k + 1]`` for DIVERGED, at ``t[k1]`` for DONE.
+    Arithmetic of :func:`rfbi_cli.solve.exact.segment_taus`, operation for operation.
+    """
+    if t0 == t_k:
+        for j in range(n_sub):
+            out[j] = h * (j + 1) / n_sub
+        return n_sub
+    j0 = int(np.floor((t0 - t_k) / h * n_sub + 1e-9)) + 1
+    ns = 0
+    for jj in range(j0, n_sub):
+        x = t_k + h * jj / n_sub - t0
+        if x > 0.0:
+            out[ns] = x
+            ns += 1
+    x = (t_k + h) - t0
+    if x > 0.0:
+        out[ns] = x
+        ns += 1
+    return ns
+
+
+@njit(cache=True, nogil=True)
+def advance(k0, t0, k1, t, ax, ay, h, E, P1, P2, lam, Bm, Cm, Du, off, Ssel, eta,
+            peak, ptime, best_k, best_ts, best_lo, best_hi, best_last, best_eta, best_eta_next,
+            jx, jy, jpeak, jtime, normal_idx, min_normal, lim_idx, lim_val, last_y, seg):  # pragma: no cover - compiled
+    """Advance from ``t0`` (in interval ``k0``) towards ``t[k1]``; returns ``(code, k)``.
+
+    A *segment* is the part of an interval in one phase: the whole interval (the cached
+    sub-grid factors ``E``, ``P1``, ``P2``) or, for the first, its rest after ``t0`` (an
+    event's time; factors computed here). ``eta`` (reduced modal state) is updated in
+    place: at the start of the segment of interval ``k`` for EVENT and IRREGULAR, at
+    ``t[k + 1]`` for DIVERGED, at ``t[k1]`` for DONE. On EVENT ``seg`` holds the
+    segment's start time and the index of the sample where a switching function is
+    negative (the samples before it are taken). For every channel whose peak improves:
+    the interval, the segment's start and modal state, the bracket ``[lo, hi]`` around
+    the sample (segment times), whether it is the segment's last sample, and then the
+    modal state at the start of the next segment.
     """
     m, n_sub = E.shape
     n_out = Cm.shape[0]
@@ -33,19 +67,32 @@ def advance(k0, k1, t, ax, ay, h, E, P1, P2, Bm, Cm, Du, off, Ssel, eta,
     b1 = np.empty(m, dtype=np.complex128)
     ej = np.empty(m, dtype=np.complex128)
     y = np.empty(n_out)
+    taus = np.empty(n_sub + 1)
     for k in range(k0, k1):
         hk = t[k + 1] - t[k]
         if abs(hk - h) > 1e-9 * h:
+            seg[0] = t0 if k == k0 else t[k]
             return IRREGULAR, k
-        u0x, u0y = ax[k], ay[k]
+        ts = t0 if k == k0 else t[k]
+        partial = ts != t[k]
+        ns = segment_taus(t[k], h, n_sub, ts, taus)
         sx, sy = (ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h
+        u0x, u0y = ax[k], ay[k]
+        if partial:
+            u0x += sx * (ts - t[k])
+            u0y += sy * (ts - t[k])
         for i in range(m):
             b0[i] = Bm[i, 0] * u0x + Bm[i, 1] * u0y + Bm[i, 2]
             b1[i] = Bm[i, 0] * sx + Bm[i, 1] * sy
-        for j in range(n_sub):
-            tau = (j + 1) * h / n_sub
-            for i in range(m):
-                ej[i] = E[i, j] * eta[i] + P1[i, j] * b0[i] + P2[i, j] * b1[i]
+        for j in range(ns):
+            tau = taus[j]
+            if partial:
+                for i in range(m):
+                    e, p1, p2 = _phi(lam[i], tau)
+                    ej[i] = e * eta[i] + p1 * b0[i] + p2 * b1[i]
+            else:
+                for i in range(m):
+                    ej[i] = E[i, j] * eta[i] + P1[i, j] * b0[i] + P2[i, j] * b1[i]
             ux, uy = u0x + sx * tau, u0y + sy * tau
             for o in range(n_out):
                 acc = off[o] + Du[o, 0] * ux + Du[o, 1] * uy + Du[o, 2]
@@ -57,15 +104,20 @@ def advance(k0, k1, t, ax, ay, h, E, P1, P2, Bm, Cm, Du, off, Ssel, eta,
                 for o in range(n_out):
                     g += Ssel[r, o] * y[o]
                 if g < 0.0:
+                    seg[0] = ts
+                    seg[1] = j
                     return EVENT, k
-            tt = t[k] + tau
+            tt = ts + tau
             for o in range(n_out):
                 a = abs(y[o])
                 if a > peak[o]:
                     peak[o] = a
                     ptime[o] = tt
                     best_k[o] = k
-                    best_j[o] = j
+                    best_ts[o] = ts
+                    best_lo[o] = taus[j - 1] if j > 0 else 0.0
+                    best_hi[o] = taus[j + 1] if j + 1 < ns else tau
+                    best_last[o] = j == ns - 1
                     for i in range(m):
                         best_eta[o, i] = eta[i]
             for q in range(jx.shape[0]):
@@ -76,11 +128,13 @@ def advance(k0, k1, t, ax, ay, h, E, P1, P2, Bm, Cm, Du, off, Ssel, eta,
             for q in range(normal_idx.shape[0]):
                 if y[normal_idx[q]] < min_normal[q]:
                     min_normal[q] = y[normal_idx[q]]
+        if ns == 0:  # the segment starts at the interval's end
+            continue
         for i in range(m):
             eta[i] = ej[i]
         for o in range(n_out):
             last_y[o] = y[o]
-            if best_k[o] == k and best_j[o] == n_sub - 1:
+            if best_k[o] == k and best_last[o]:
                 for i in range(m):
                     best_eta_next[o, i] = ej[i]
         for q in range(lim_idx.shape[0]):
@@ -193,10 +247,11 @@ def warm_up() -> None:
     t = np.array([0.0, 1.0])
     a = np.zeros(2)
     i0 = np.zeros(0, dtype=np.int64)
-    advance(0, 1, t, a, a, 1.0, z2, z2, z2, np.zeros((1, 3), dtype=np.complex128), z2, np.zeros((1, 3)),
-            np.zeros(1), np.zeros((0, 1)), c.copy(), np.zeros(1), np.zeros(1), np.full(1, -1), np.zeros(1, dtype=np.int64),
-            z2.copy(), z2.copy(), i0, i0, np.zeros(0), np.zeros(0), i0, np.zeros(0), np.zeros((0, 2), dtype=np.int64),
-            np.zeros(0), np.zeros(1))
+    f1 = np.zeros(1)
+    advance(0, 0.0, 1, t, a, a, 1.0, z2, z2, z2, c + 1j, np.zeros((1, 3), dtype=np.complex128), z2, np.zeros((1, 3)),
+            np.zeros(1), np.zeros((0, 1)), c.copy(), np.zeros(1), np.zeros(1), np.full(1, -1), f1.copy(), f1.copy(),
+            f1.copy(), np.zeros(1, dtype=np.bool_), z2.copy(), z2.copy(), i0, i0, np.zeros(0), np.zeros(0), i0,
+            np.zeros(0), np.zeros((0, 2), dtype=np.int64), np.zeros(0), np.zeros(1), np.zeros(2))
     switch_at(0.5, c + 1j, c, c, c, c, r3, 0.0, r3, r3)
     brent_root(0.0, 1.0, -1.0, 1.0, 1e-9, c + 1j, c, c, c, c, r3, 0.0, r3, r3)
     sample(np.array([0.5]), c + 1j, c, c, c, z2, np.zeros((1, 3)), np.zeros(1), r3, r3)
