@@ -137,6 +137,8 @@ class ModalPhase:
         self.partner = partner[self.red]
         w = np.where(self.partner >= 0, 2.0, 1.0)
         self.Cm_red = np.ascontiguousarray(self.Cm[:, self.red] * w[None, :])
+        self.Cm_red_re = np.ascontiguousarray(self.Cm_red.real)
+        self.Cm_red_im = np.ascontiguousarray(self.Cm_red.imag)
         self.Bm_red = np.ascontiguousarray(self.Bm[self.red])
 
     def expand(self, eta_red: np.ndarray) -> np.ndarray:
@@ -148,10 +150,16 @@ class ModalPhase:
         return eta
 
     def grid_red(self, h: float, n: int):
+        """The sub-grid factors on the reduced modes for the compiled loop: real and
+        imaginary parts of ``e``, ``phi1``, ``phi2``, one row per sub-grid point."""
         key = ("red", round(h, 12), n)
         if key not in self.grids:
             tau, e, p1, p2 = self.grid(h, n)
-            self.grids[key] = tuple(np.ascontiguousarray(a[self.red]) for a in (e, p1, p2))
+            parts = []
+            for a in (e, p1, p2):
+                a = a[self.red].T
+                parts += [np.ascontiguousarray(a.real), np.ascontiguousarray(a.imag)]
+            self.grids[key] = tuple(parts)
         return self.grids[key]
 
     @classmethod
@@ -511,7 +519,7 @@ class _Run:
         if h <= 0:
             return IRREGULAR, k
         n_sub = self.method._substeps(h)
-        e, p1, p2 = m.grid_red(h, n_sub)
+        factors = m.grid_red(h, n_sub)
         n_out, mr = len(self.names), len(m.red)
         best_k = np.full(n_out, -1)
         best_ts, best_lo, best_hi = np.zeros(n_out), np.zeros(n_out), np.zeros(n_out)
@@ -526,7 +534,8 @@ class _Run:
         seg = np.zeros(2)
         from .kernels import advance
 
-        code, kr = advance(k, t0, k_stop, t, ax, ay, h, e, p1, p2, m.lam[m.red], m.Bm_red, m.Cm_red, m.Du, self.off,
+        code, kr = advance(k, t0, k_stop, t, ax, ay, h, *factors, m.lam[m.red], m.Bm_red, m.Cm_red_re, m.Cm_red_im,
+                           m.Du, self.off,
                            self.ssel(self.key), eta, self.tracker.peak, self.tracker.time, best_k, best_ts,
                            best_lo, best_hi, best_last, best_eta, best_next, self._jx, self._jy,
                            self.tracker.journal_peak, self.tracker.journal_time, self._normal_idx, mins,

@@ -43,35 +43,51 @@ def segment_taus(t_k, h, n_sub, t0, out):  # pragma: no cover - compiled
     return ns
 
 
-@njit(cache=True, nogil=True)
-def advance(k0, t0, k1, t, ax, ay, h, E, P1, P2, lam, Bm, Cm, Du, off, Ssel, eta,
+#: Reassociation (and fused multiply-adds) let the dot products over the modes vectorise;
+#: not the full fastmath set, whose no-NaN/no-inf assumptions would drop the finiteness checks.
+FAST = {"reassoc", "contract"}
+
+
+@njit(cache=True, nogil=True, fastmath=FAST)
+def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, lam, Bm, Cmr, Cmi, Du, off, Ssel, eta,
             peak, ptime, best_k, best_ts, best_lo, best_hi, best_last, best_eta, best_eta_next,
             jx, jy, jpeak, jtime, normal_idx, min_normal, lim_idx, lim_val, last_y, seg):  # pragma: no cover - compiled
     """Advance from ``t0`` (in interval ``k0``) towards ``t[k1]``; returns ``(code, k)``.
 
     A *segment* is the part of an interval in one phase: the whole interval (the cached
-    sub-grid factors ``E``, ``P1``, ``P2``) or, for the first, its rest after ``t0`` (an
-    event's time; factors computed here). ``eta`` (reduced modal state) is updated in
+    sub-grid factors ``E``, ``P1``, ``P2``, split into real and imaginary parts, one row
+    per sub-grid point) or, for the first, its rest after ``t0`` (an event's time;
+    factors computed here from ``lam``). ``eta`` (reduced modal state) is updated in
     place: at the start of the segment of interval ``k`` for EVENT and IRREGULAR, at
     ``t[k + 1]`` for DIVERGED, at ``t[k1]`` for DONE. On EVENT ``seg`` holds the
     segment's start time and the index of the sample where a switching function is
     negative (the samples before it are taken). For every channel whose peak improves:
     the interval, the segment's start and modal state, the bracket ``[lo, hi]`` around
     the sample (segment times), whether it is the segment's last sample, and then the
-    modal state at the start of the next segment.
+    modal state at the start of the next segment. The arithmetic is in real and
+    imaginary parts, contiguous along the modes, so that the inner loops vectorise.
     """
-    m, n_sub = E.shape
-    n_out = Cm.shape[0]
+    n_sub, m = Er.shape
+    n_out = Cmr.shape[0]
     n_sw = Ssel.shape[0]
-    b0 = np.empty(m, dtype=np.complex128)
-    b1 = np.empty(m, dtype=np.complex128)
-    ej = np.empty(m, dtype=np.complex128)
+    er = np.empty(m)
+    ei = np.empty(m)
+    for i in range(m):
+        er[i] = eta[i].real
+        ei[i] = eta[i].imag
+    b0r = np.empty(m)
+    b0i = np.empty(m)
+    b1r = np.empty(m)
+    b1i = np.empty(m)
+    jr = np.empty(m)
+    ji = np.empty(m)
     y = np.empty(n_out)
     taus = np.empty(n_sub + 1)
     for k in range(k0, k1):
         hk = t[k + 1] - t[k]
         if abs(hk - h) > 1e-9 * h:
             seg[0] = t0 if k == k0 else t[k]
+            _store(eta, er, ei)
             return IRREGULAR, k
         ts = t0 if k == k0 else t[k]
         partial = ts != t[k]
@@ -82,23 +98,31 @@ def advance(k0, t0, k1, t, ax, ay, h, E, P1, P2, lam, Bm, Cm, Du, off, Ssel, eta
             u0x += sx * (ts - t[k])
             u0y += sy * (ts - t[k])
         for i in range(m):
-            b0[i] = Bm[i, 0] * u0x + Bm[i, 1] * u0y + Bm[i, 2]
-            b1[i] = Bm[i, 0] * sx + Bm[i, 1] * sy
+            c0 = Bm[i, 0] * u0x + Bm[i, 1] * u0y + Bm[i, 2]
+            c1 = Bm[i, 0] * sx + Bm[i, 1] * sy
+            b0r[i], b0i[i], b1r[i], b1i[i] = c0.real, c0.imag, c1.real, c1.imag
         for j in range(ns):
             tau = taus[j]
             if partial:
                 for i in range(m):
                     e, p1, p2 = _phi(lam[i], tau)
-                    ej[i] = e * eta[i] + p1 * b0[i] + p2 * b1[i]
+                    v = e * complex(er[i], ei[i]) + p1 * complex(b0r[i], b0i[i]) + p2 * complex(b1r[i], b1i[i])
+                    jr[i] = v.real
+                    ji[i] = v.imag
             else:
+                a_r, a_i, p_r, p_i, q_r, q_i = Er[j], Ei[j], P1r[j], P1i[j], P2r[j], P2i[j]
                 for i in range(m):
-                    ej[i] = E[i, j] * eta[i] + P1[i, j] * b0[i] + P2[i, j] * b1[i]
+                    jr[i] = (a_r[i] * er[i] - a_i[i] * ei[i] + p_r[i] * b0r[i] - p_i[i] * b0i[i]
+                             + q_r[i] * b1r[i] - q_i[i] * b1i[i])
+                    ji[i] = (a_r[i] * ei[i] + a_i[i] * er[i] + p_r[i] * b0i[i] + p_i[i] * b0r[i]
+                             + q_r[i] * b1i[i] + q_i[i] * b1r[i])
             ux, uy = u0x + sx * tau, u0y + sy * tau
             for o in range(n_out):
-                acc = off[o] + Du[o, 0] * ux + Du[o, 1] * uy + Du[o, 2]
+                acc = 0.0
+                cr, ci = Cmr[o], Cmi[o]
                 for i in range(m):
-                    acc += Cm[o, i].real * ej[i].real - Cm[o, i].imag * ej[i].imag
-                y[o] = acc
+                    acc += cr[i] * jr[i] - ci[i] * ji[i]
+                y[o] = acc + off[o] + Du[o, 0] * ux + Du[o, 1] * uy + Du[o, 2]
             for r in range(n_sw):
                 g = 0.0
                 for o in range(n_out):
@@ -106,6 +130,7 @@ def advance(k0, t0, k1, t, ax, ay, h, E, P1, P2, lam, Bm, Cm, Du, off, Ssel, eta
                 if g < 0.0:
                     seg[0] = ts
                     seg[1] = j
+                    _store(eta, er, ei)
                     return EVENT, k
             tt = ts + tau
             for o in range(n_out):
@@ -119,7 +144,7 @@ def advance(k0, t0, k1, t, ax, ay, h, E, P1, P2, lam, Bm, Cm, Du, off, Ssel, eta
                     best_hi[o] = taus[j + 1] if j + 1 < ns else tau
                     best_last[o] = j == ns - 1
                     for i in range(m):
-                        best_eta[o, i] = eta[i]
+                        best_eta[o, i] = complex(er[i], ei[i])
             for q in range(jx.shape[0]):
                 rr = np.hypot(y[jx[q]], y[jy[q]])
                 if rr > jpeak[q]:
@@ -131,19 +156,29 @@ def advance(k0, t0, k1, t, ax, ay, h, E, P1, P2, lam, Bm, Cm, Du, off, Ssel, eta
         if ns == 0:  # the segment starts at the interval's end
             continue
         for i in range(m):
-            eta[i] = ej[i]
+            er[i] = jr[i]
+            ei[i] = ji[i]
         for o in range(n_out):
             last_y[o] = y[o]
             if best_k[o] == k and best_last[o]:
                 for i in range(m):
-                    best_eta_next[o, i] = ej[i]
+                    best_eta_next[o, i] = complex(jr[i], ji[i])
         for q in range(lim_idx.shape[0]):
             if not (abs(y[lim_idx[q, 0]]) <= lim_val[q] and abs(y[lim_idx[q, 1]]) <= lim_val[q]):
+                _store(eta, er, ei)
                 return DIVERGED, k
         for o in range(n_out):
             if not np.isfinite(y[o]):
+                _store(eta, er, ei)
                 return DIVERGED, k
+    _store(eta, er, ei)
     return DONE, k1
+
+
+@njit(cache=True, nogil=True)
+def _store(eta, er, ei):  # pragma: no cover - compiled
+    for i in range(eta.shape[0]):
+        eta[i] = complex(er[i], ei[i])
 
 
 @njit(cache=True, nogil=True)
@@ -248,10 +283,11 @@ def warm_up() -> None:
     a = np.zeros(2)
     i0 = np.zeros(0, dtype=np.int64)
     f1 = np.zeros(1)
-    advance(0, 0.0, 1, t, a, a, 1.0, z2, z2, z2, c + 1j, np.zeros((1, 3), dtype=np.complex128), z2, np.zeros((1, 3)),
-            np.zeros(1), np.zeros((0, 1)), c.copy(), np.zeros(1), np.zeros(1), np.full(1, -1), f1.copy(), f1.copy(),
-            f1.copy(), np.zeros(1, dtype=np.bool_), z2.copy(), z2.copy(), i0, i0, np.zeros(0), np.zeros(0), i0,
-            np.zeros(0), np.zeros((0, 2), dtype=np.int64), np.zeros(0), np.zeros(1), np.zeros(2))
+    r2 = np.zeros((1, 1))
+    advance(0, 0.0, 1, t, a, a, 1.0, r2, r2, r2, r2, r2, r2, c + 1j, np.zeros((1, 3), dtype=np.complex128), r2, r2,
+            np.zeros((1, 3)), np.zeros(1), np.zeros((0, 1)), c.copy(), np.zeros(1), np.zeros(1), np.full(1, -1),
+            f1.copy(), f1.copy(), f1.copy(), np.zeros(1, dtype=np.bool_), z2.copy(), z2.copy(), i0, i0, np.zeros(0),
+            np.zeros(0), i0, np.zeros(0), np.zeros((0, 2), dtype=np.int64), np.zeros(0), np.zeros(1), np.zeros(2))
     switch_at(0.5, c + 1j, c, c, c, c, r3, 0.0, r3, r3)
     brent_root(0.0, 1.0, -1.0, 1.0, 1e-9, c + 1j, c, c, c, c, r3, 0.0, r3, r3)
     sample(np.array([0.5]), c + 1j, c, c, c, z2, np.zeros((1, 3)), np.zeros(1), r3, r3)
