@@ -138,6 +138,8 @@ class ModalPhase:
         w = np.where(self.partner >= 0, 2.0, 1.0)
         self.Cm_red = np.ascontiguousarray(self.Cm[:, self.red] * w[None, :])
         self.Cm_red_re = np.ascontiguousarray(self.Cm_red.real)
+        self.Vinv_red = np.ascontiguousarray(self.Vinv[self.red])
+        self.V_red = np.ascontiguousarray(self.V[:, self.red] * w[None, :])
         self.Cm_red_im = np.ascontiguousarray(self.Cm_red.imag)
         self.Bm_red = np.ascontiguousarray(self.Bm[self.red])
 
@@ -283,6 +285,7 @@ class _Run:
         self.brackets: dict[int, list] = {}
         self.pending: list[int] = []
         self._ssel: dict[tuple[int, ...], np.ndarray] = {}
+        self._direct: dict[tuple[int, ...], tuple] = {}
         #: channels whose peaks are reported: polished to the true extremum
         self.refined = {i for i, nm in enumerate(self.names)
                         if nm in ("disk_acc", "machine_floor_acc", "slip_machine", "slip_building") or nm.startswith("drift_")}
@@ -290,6 +293,7 @@ class _Run:
         self._jx = np.array([ix for _, ix, _ in self.tracker.journals], dtype=np.int64)
         self._jy = np.array([iy for _, _, iy in self.tracker.journals], dtype=np.int64)
         self._normal_idx = np.array([self.idx[f"normal_{n}"] for n in self.iso_names], dtype=np.int64)
+        self._force_normal_idx = [(self.idx[f"stick_force_{n}"], self.idx[f"normal_{n}"]) for n in self.iso_names]
         self._lim_idx = np.array([[ix, iy] for ix, iy, _ in self.limits], dtype=np.int64).reshape(-1, 2)
         self._lim_val = np.array([lim for _, _, lim in self.limits], dtype=float)
         self.energy = EnergyAccount(system) if self.opts.energy else None
@@ -312,15 +316,16 @@ class _Run:
 
     # ------------------------------------------------------------------ state maps
     def eta_of(self, m: ModalPhase, st: _State) -> np.ndarray:
+        """The modal state of a full state: the reduced modes, the conjugates filled in."""
         x = np.concatenate([st.z[m.free], st.v[m.free]])
-        return m.Vinv @ x
+        return m.expand(m.Vinv_red @ x)
 
     def offset(self, m: ModalPhase, st: _State) -> np.ndarray:
         stuck = [j for j, ph in zip(self.sys.isolator_dofs, m.key) if ph == STICK]
         return m.Cs @ st.z[stuck] if stuck else np.zeros(len(self.names))
 
     def state_from(self, m: ModalPhase, eta: np.ndarray, t: float, template: _State) -> _State:
-        x = (m.V @ eta).real
+        x = (m.V_red @ eta[m.red]).real  # a pair's two modes give twice the real part of one
         n = len(m.free)
         z = template.z.copy()
         v = np.zeros_like(template.v)
@@ -331,12 +336,19 @@ class _Run:
     def outputs_now(self, key: tuple[int, ...], st: _State, u: np.ndarray) -> np.ndarray:
         """Every output at a state, from the phase's real output maps: no decomposition is
         needed, so a phase that is only tried at an event is never diagonalised."""
-        ph = self.sys.phase(key)
-        Cx, Du, Cs = ph.output_maps(self.sys)
-        y = Cx @ np.concatenate([st.z[ph.free], st.v[ph.free]]) + Du @ u
-        if Cs.shape[1]:
-            y += Cs @ st.z[[j for j, p in zip(self.sys.isolator_dofs, key) if p == STICK]]
+        free, Cx, Du, Cs, stuck = self.direct_maps(key)
+        y = Cx @ np.concatenate([st.z[free], st.v[free]]) + Du @ u
+        if len(stuck):
+            y += Cs @ st.z[stuck]
         return y
+
+    def direct_maps(self, key: tuple[int, ...]) -> tuple:
+        """(free DOFs, Cx, Du, Cs, stuck DOFs) of a phase (cached)."""
+        if key not in self._direct:
+            ph = self.sys.phase(key)
+            stuck = np.array([j for j, p in zip(self.sys.isolator_dofs, key) if p == STICK], dtype=int)
+            self._direct[key] = (ph.free, *ph.output_maps(self.sys), stuck)
+        return self._direct[key]
 
     # ------------------------------------------------------------------ switching
     def switch_rows(self, key: tuple[int, ...]) -> list[tuple[int, str]]:
@@ -434,8 +446,8 @@ class _Run:
 
     def force_and_normal(self, key: tuple[int, ...], j: int, st: _State, u: np.ndarray) -> tuple[float, float]:
         Y = self.outputs_now(key, st, u)
-        name = self.isos[j].name
-        return float(Y[self.idx[f"stick_force_{name}"]]), float(Y[self.idx[f"normal_{name}"]])
+        i_force, i_normal = self._force_normal_idx[j]
+        return float(Y[i_force]), float(Y[i_normal])
 
     # ------------------------------------------------------------------ main loop
     def enter(self, key: tuple[int, ...], st: _State) -> None:
@@ -769,10 +781,10 @@ class _Run:
             self.brackets[int(c)] = [(ctx, lo, hi)]
             if k == len(tau) - 1:
                 self.pending.append(int(c))
-        for iso in self.isos:
-            nmin = float(Y[self.idx[f"normal_{iso.name}"]].min())
-            if nmin < self.min_normal[iso.name]:
-                self.min_normal[iso.name] = nmin
+        for name, i in zip(self.iso_names, self._normal_idx):
+            nmin = float(Y[i].min())
+            if nmin < self.min_normal[name]:
+                self.min_normal[name] = nmin
         if self.history is not None:
             self.history.add(t0 + tau, Y, key)
 
