@@ -156,10 +156,10 @@ class ModalPhase:
         imaginary parts of ``e``, ``phi1``, ``phi2``, one row per sub-grid point."""
         key = ("red", round(h, 12), n)
         if key not in self.grids:
-            tau, e, p1, p2 = self.grid(h, n)
+            tau = h * np.arange(1, n + 1) / n
             parts = []
-            for a in (e, p1, p2):
-                a = a[self.red].T
+            for a in phi_functions(self.lam[self.red][:, None], tau[None, :]):
+                a = a.T
                 parts += [np.ascontiguousarray(a.real), np.ascontiguousarray(a.imag)]
             self.grids[key] = tuple(parts)
         return self.grids[key]
