@@ -27,6 +27,7 @@ from ..errors import InputError
 from ..run import PEAK_COLUMNS
 from .dispatch import make_executor
 from .ids import case_id, effective_config, unit_id
+from .shard import shard_units, task_costs
 from .spec import Study
 from .store import ResultStore
 from .worker import UnitTask
@@ -145,8 +146,6 @@ def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> P
     full.study_rows, full.study_units = full.n_rows, len(tasks)
     if shard is None:
         return full
-    from .shard import shard_units
-
     keep = shard_units(tasks, *shard)
     return Plan(study, {u: r for u, r in full.rows.items() if u in keep}, {u: t for u, t in tasks.items() if u in keep},
                 records, full.schema, outputs, shard, full.study_rows, full.study_units)
@@ -233,6 +232,10 @@ def run_sweep(study: Study, out_dir: Path, *, executor: str = "process", jobs: i
                 if (tpl["case_id"], tpl["configuration"]) not in existing_keys:
                     buffer.append(_fill(tpl, done[uid], p.outputs))
     todo = [t for uid, t in p.tasks.items() if uid not in done]
+    # the longest expected runs first, so that no worker is left with a long one at the end
+    # (the pool hands out runs as workers free up: the dynamic form of the LPT rule)
+    cost = task_costs({t.unit_id: t for t in todo})
+    todo.sort(key=lambda t: -cost[t.unit_id])
     failed = 0
     statuses: dict[str, int] = defaultdict(int)
     bar = None
