@@ -225,6 +225,29 @@ class ModalPhase:
         return (self.Cm @ eta).real + self.Du @ u + offset[:, None]
 
 
+class LazySegment:
+    """A segment of the compiled loop, kept for the final polish of a peak: its closed
+    form (the tuple of :meth:`_Run.refine`) is built only if the bracket survives to the
+    end, as most are replaced by a later, larger sample first."""
+
+    __slots__ = ("m", "t0", "eta_red", "k", "h", "exc", "off")
+
+    def __init__(self, m: "ModalPhase", t0: float, eta_red: np.ndarray, k: int, h: float, exc: Excitation,
+                 off: np.ndarray):
+        self.m, self.t0, self.eta_red, self.k, self.h, self.exc, self.off = m, t0, eta_red, k, h, exc, off
+
+    def closed_form(self) -> tuple:
+        m, k, h, ax, ay = self.m, self.k, self.h, self.exc.ax, self.exc.ay
+        slope = np.array([(ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h, 0.0])
+        u0 = np.array([ax[k], ay[k], 1.0]) + slope * (self.t0 - float(self.exc.t[k]))
+        return (m, self.t0, None, m.expand(self.eta_red), m.Bm @ u0, m.Bm @ slope, u0, slope, self.off)
+
+
+def segment_start(ctx) -> float:
+    """The start time of a bracket's segment (a closed-form tuple or a :class:`LazySegment`)."""
+    return ctx.t0 if isinstance(ctx, LazySegment) else ctx[1]
+
+
 @dataclass
 class _State:
     """The full state at an instant: coordinates and velocities of every DOF."""
@@ -558,14 +581,12 @@ class _Run:
             self.min_normal[name] = float(v)
         event_first = code == EVENT and int(seg[1]) == 0  # nothing sampled in the segment before the event
 
-        def ctx_at(kk: int, ts: float, eta_full: np.ndarray) -> tuple:
-            u0, slope = self._inputs(kk, h)
-            u0 = u0 + slope * (ts - float(t[kk]))
-            return (m, ts, None, eta_full, m.Bm @ u0, m.Bm @ slope, u0, slope, self.off)
+        def ctx_at(kk: int, ts: float, eta_red: np.ndarray) -> LazySegment:
+            return LazySegment(m, ts, eta_red, kk, h, exc, self.off)
 
         if self.pending and not ((code == EVENT or code == IRREGULAR) and kr == k and (event_first or code == IRREGULAR)):
             # a best sample at the end of the previous segment: bracket this call's first one
-            first = ctx_at(k, t0, eta0_full)
+            first = ctx_at(k, t0, eta0_full[m.red])
             tau0 = float(segment_taus(float(t[k]), h, n_sub, t0)[0])
             for c in self.pending:
                 self.brackets[c].append((first, 0.0, tau0))
@@ -576,14 +597,14 @@ class _Run:
             if c not in self.refined or best_k[c] < 0:
                 continue
             bk, ts = int(best_k[c]), float(best_ts[c])
-            self.brackets[c] = [(ctx_at(bk, ts, m.expand(best_eta[c])), float(best_lo[c]), float(best_hi[c]))]
+            self.brackets[c] = [(ctx_at(bk, ts, best_eta[c]), float(best_lo[c]), float(best_hi[c]))]
             if code == EVENT and bk == kr:
                 self.open_brackets.append(c)  # its bracket may reach past the event: clamped there
             if best_last[c] and bk + 1 < len(t) - 1:
                 nk = bk + 1
                 if kr > nk or (code == DIVERGED and kr >= nk) or (code == EVENT and kr == nk and not event_first):
                     tau0 = float(h / n_sub)
-                    self.brackets[c].append((ctx_at(nk, float(t[nk]), m.expand(best_next[c])), 0.0, tau0))
+                    self.brackets[c].append((ctx_at(nk, float(t[nk]), best_next[c]), 0.0, tau0))
                     if code == EVENT and kr == nk:
                         self.open_brackets.append(c)
                 else:
@@ -611,7 +632,7 @@ class _Run:
         row = int(np.nonzero(self.ssel(key) @ Y[:, 0] < 0)[0][0])
         tau_e = self.locate(m, row, eta0, b0, b1, u0, slope, off, tau, j)
         for c in self.open_brackets:
-            self.brackets[c] = [(ctx, lo, min(hi, tau_e)) if ctx[1] == t0 else (ctx, lo, hi)
+            self.brackets[c] = [(ctx, lo, min(hi, tau_e)) if segment_start(ctx) == t0 else (ctx, lo, hi)
                                 for ctx, lo, hi in self.brackets[c]]
         self.open_brackets = []
         self.steps += 1
@@ -808,9 +829,11 @@ class _Run:
         a few extrema of fast, lightly damped modes); the largest is then polished to a
         root of the channel's derivative.
         """
-        m, t0, tau, eta0, b0, b1, u0, slope, off = ctx
         if b <= a:
             return
+        if isinstance(ctx, LazySegment):
+            ctx = ctx.closed_form()
+        m, t0, tau, eta0, b0, b1, u0, slope, off = ctx
 
         def value(x) -> np.ndarray:
             x = np.atleast_1d(x)
