@@ -915,6 +915,39 @@ SECTIONS: dict[str, tuple[Callable[[Context], dict[str, Any]], bool]] = {
 }
 
 
+def _fmt_ms(s: float) -> str:
+    return f"{s * 1e3:.0f} ms"
+
+
+def _pct(x: float | None) -> str:
+    return "-" if x is None else f"{x * 100:.3f}%"
+
+
+def markdown(results: dict[str, Any]) -> str:
+    """The README's two performance tables (per case; targets) from a results file."""
+    sec = results.get("sections", {})
+    acc = {c["case"]: c for c in _get(sec, "accuracy", "cases", default=[])}
+    lines = ["| case (El Centro x+y, 20 s) | exact | exact, phases reused | Newmark | ratio "
+             "| peak error exact / Newmark | events |", "|---|---|---|---|---|---|---|"]
+    for c in _get(sec, "cases", "cases", default=[]):
+        mu = "" if c.get("mu") is None else f", mu = {c['mu']:.2f}"
+        a = acc.get(c["case"], {})
+        err = f"{_pct(_get(a, 'exact', 'max_rel'))} / {_pct(_get(a, 'newmark', 'max_rel'))}"
+        lines.append(f"| `{c['configuration']}`, T_s = {c['period']:.1f} s{mu} | {_fmt_ms(c['exact']['fresh_s']['median'])} "
+                     f"| {_fmt_ms(c['exact']['reused_s']['median'])} | {_fmt_ms(c['newmark']['fresh_s']['median'])} "
+                     f"| {c['ratio_newmark_over_exact']:.1f}x | {err} | {c['exact']['events']} |")
+    lines += ["", "| target (issue 5) | wanted | measured | met |", "|---|---|---|---|"]
+    for t in results.get("targets", []):
+        m = t["measured"]
+        shown = m if isinstance(m, str) else (f"{m:.3g} {t['unit']}".strip() if m is not None else "-")
+        met = {True: "yes", False: "no", None: "not measured"}[t["met"]]
+        lines.append(f"| {t['target']} | {t['wanted']} | {shown} | {met} |")
+    run = results.get("run", {})
+    lines += ["", f"(`bench/results.json`: run started {run.get('started', '?')}, commit "
+                  f"{str(results.get('machine', {}).get('commit', '?'))[:10]})"]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -925,7 +958,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results.json", help="results file")
     ap.add_argument("--only", nargs="+", choices=list(SECTIONS), metavar="SECTION",
                     help="run only these sections (even those --quick skips); the others are kept from --out")
+    ap.add_argument("--markdown", action="store_true",
+                    help="measure nothing: print the README's performance tables from --out")
     args = ap.parse_args(argv)
+    if args.markdown:
+        print(markdown(json.loads(args.out.read_text())))
+        return 0
     if args.repeats < 1:
         ap.error("--repeats must be at least 1")
     if args.repeats < 5:
