@@ -19,11 +19,13 @@ extremum between its neighbouring samples (a root of the output's derivative).
 
 The per-phase work (eigen-decomposition, output maps, the sub-grid exponentials) is
 cached by phase and step length (and, through ``shared_phases``, across cases with the
-same phase matrices). Event-free intervals run in compiled code (:mod:`.kernels`, on one
-mode of each conjugate pair); an interval with an event is handled here, its samples and
-its root finding compiled too. ``SolverOptions(compiled=False)`` runs the same algorithm
-in numpy alone (it is also the path for histories and the energy account); a test holds
-the two equal.
+same phase matrices); a phase that is only tried at an event is not diagonalised (its
+outputs come from its real output maps). The sampling runs in compiled code
+(:mod:`.kernels`, on one mode of each conjugate pair), from any instant inside an input
+interval to the next event; here the event is located (compiled Brent), the phases
+resolved and the new phase entered. ``SolverOptions(compiled=False)`` runs the same
+algorithm in numpy alone (it is also the path for histories and the energy account); a
+test holds the two equal.
 """
 
 from __future__ import annotations
