@@ -371,13 +371,30 @@ def main() -> None:
     except KeyboardInterrupt:
         typer.echo("rfbi: interrupted", err=True)
         sys.exit(130)
-    except Exception as exc:  # click usage errors carry their own exit code
-        import click
-
-        if isinstance(exc, click.ClickException):
-            exc.show()
+    except Exception as exc:  # a bad option value or an unknown option: one line, click's exit code (2)
+        if isinstance(exc, _usage_errors()):
+            typer.echo(f"rfbi: error: {exc.format_message()}", err=True)
             sys.exit(exc.exit_code)
         raise
+
+
+def _usage_errors() -> tuple[type, ...]:
+    """click's exception classes: typer >= 0.2x vendors click (``typer._click``), older
+    versions use the click package; either may be the one raising."""
+    classes: list[type] = []
+    try:
+        from typer._click.exceptions import ClickException as Vendored  # type: ignore[import-not-found]
+
+        classes.append(Vendored)
+    except ImportError:
+        pass
+    try:
+        import click
+
+        classes.append(click.ClickException)
+    except ImportError:
+        pass
+    return tuple(classes)
 
 
 # Commands that live in their own modules register themselves on ``app``.

@@ -132,3 +132,13 @@ def test_cli_eigen_csv_and_list(cli, tmp_path):
 ])
 def test_cli_eigen_bad_rpm(cli, spec, needle):
     assert_input_error(cli("eigen", "--rpm", spec), "--rpm", needle)
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--jobs", "0"], "--jobs"),
+    (["--modes", "0"], "--modes"),
+    (["--no-such-option"], "--no-such-option"),
+])
+def test_cli_eigen_bad_option_is_one_line(cli, args, needle):
+    assert_input_error(cli("eigen", "--quiet", *args), needle)
+
