@@ -301,3 +301,25 @@ def test_time_limit_ends_a_run_as_timeout(elcentro5):
         res, _ = peaks_of(cfg, "rotor-rfbi-structure-rfbi", elcentro5, time_limit=1e-6, compiled=compiled)
         assert res.status == "timeout" and "time limit" in res.message
         assert res.t_end < elcentro5.t[-1]
+
+
+def test_long_period_building_runs_through_its_stick_slip_without_chattering():
+    """Regression: T_s = 2 s, mu = 0.05 (a case of studies/friction.yaml). With V^-1 taken
+    from the scaled left eigenvectors the run chattered at t = 5.432 s and failed; with
+    inv(V) it runs through, event for event with the Newmark reference, and its peaks
+    agree with Newmark's to that method's own error."""
+    from rfbi_cli.solve import METHODS
+    from rfbi_cli.threads import one_blas_thread
+
+    cfg = load_config(sets=["building.period=2.0", "isolators.machine.mu=0.05",
+                            "isolators.building.mu=0.05", "excitation.duration=6.0"])
+    exc, parts = make_excitation(cfg), build_parts(cfg)
+    out = {}
+    with one_blas_thread():  # as in a sweep's worker: the round-off that showed the failure
+        for name in ("exact", "newmark"):
+            system = assemble(parts, "rotor-rfbi-structure-rfbi", speed_rad_s(cfg.machine.speed_rpm))
+            out[name] = METHODS[name](SolverOptions()).solve(system, exc)
+    assert out["exact"].status == out["newmark"].status == "ok", out["exact"].message
+    assert abs(out["exact"].events - out["newmark"].events) <= 4
+    for ch in ("disk_acc", "slip_machine", "slip_building", "journal_0"):
+        assert out["exact"].peaks[ch][0] == pytest.approx(out["newmark"].peaks[ch][0], rel=1e-2), ch

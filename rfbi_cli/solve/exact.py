@@ -194,13 +194,11 @@ class ModalPhase:
         if ph.A.size == 0:  # nothing moves relative to the ground in this phase
             lam, V, Vinv = np.zeros(0, complex), np.zeros((0, 0), complex), np.zeros((0, 0), complex)
         else:
-            # the left eigenvectors come almost free with the right ones (dgeev), and
-            # scaled by w_i^H v_i they are the rows of V^-1; inverting V costs a fifth of
-            # the eig and is the fallback when the eigenvalues are too close for that
-            lam, W, V = sla.eig(ph.A, left=True, check_finite=False)
-            Vinv = W.conj().T / np.sum(W.conj() * V, axis=0)[:, None]
-            if not decomposition_error(ph.A, lam, V, Vinv) <= 1e-9:
-                Vinv = np.linalg.inv(V)
+            # inv(V), not dgeev's left eigenvectors scaled by w^H v: those are cheaper but
+            # lose accuracy where eigenvalues are close, and a stick-slip run amplifies it
+            # (a friction-study case chattered with them; see tests/test_time_response.py)
+            lam, V = sla.eig(ph.A, check_finite=False)
+            Vinv = np.linalg.inv(V)
         err = decomposition_error(ph.A, lam, V, Vinv)
         if not np.isfinite(err) or err > 1e-6:
             raise FloatingPointError(f"the phase {key} state matrix is not diagonalisable accurately ({err:.1e})")
