@@ -146,15 +146,32 @@ def modes_at(model: EigenModel, omega: float, n_modes: int | None = None) -> Mod
     wd = np.clip(lam.imag, 0.0, None)
     zeta = np.where(wn > 0, -lam.real / np.where(wn > 0, wn, 1.0), 1.0)
     ratio = _whirl_of(model, vec)
-    labels = []
-    for w, r in zip(wd, ratio):
-        if w < OVERDAMPED_TOL:
-            labels.append("overdamped")
-        elif abs(r) < PLANAR_TOL:
-            labels.append("planar")
-        else:
-            labels.append("forward" if r > 0 else "backward")
-    return Modes(lam, wn, wd, zeta, ratio, labels)
+    return Modes(lam, wn, wd, zeta, ratio, [whirl_label(w, r) for w, r in zip(wd, ratio)])
+
+
+def whirl_label(damped_frequency: float, ratio: float) -> str:
+    """``overdamped``, ``planar``, ``forward`` or ``backward`` (see :func:`whirl_ratio`)."""
+    if damped_frequency < OVERDAMPED_TOL:
+        return "overdamped"
+    if abs(ratio) < PLANAR_TOL:
+        return "planar"
+    return "forward" if ratio > 0 else "backward"
+
+
+def mode_shape(model: EigenModel, omega: float, lam: complex) -> np.ndarray:
+    """The mode shape of eigenvalue ``lam`` at ``omega``: the null vector of
+    ``lam^2 M + lam C + K`` by two steps of inverse iteration (one small complex solve
+    each), where a full eigen decomposition would cost a hundred times more."""
+    M, C, K = model.matrices(omega)
+    Q = lam * lam * M + lam * C + K
+    v = np.ones(M.shape[0], dtype=complex)
+    for _ in range(2):
+        try:
+            v = np.linalg.solve(Q, v)
+        except np.linalg.LinAlgError:  # exactly singular: the null vector from the SVD
+            v = np.linalg.svd(Q)[2][-1].conj()
+        v /= np.abs(v).max()
+    return v
 
 
 def _whirl_of(model: EigenModel, vec: np.ndarray) -> np.ndarray:
@@ -301,16 +318,25 @@ def critical_speeds(model: EigenModel, rpm: np.ndarray, modes: list[Modes], n_mo
     def refine(item: tuple[int, int, float, float]) -> CriticalSpeed:
         k, j, ga, gb = item
 
+        seen: dict[float, complex] = {}  # speed -> the rank-k eigenvalue there
+
         def gap(r: float) -> float:
-            return _ranked_eigenvalues(model, r * RPM_TO_RAD_S)[k].imag / (2 * np.pi) - r / 60.0
+            seen[r] = _ranked_eigenvalues(model, r * RPM_TO_RAD_S)[k]
+            return seen[r].imag / (2 * np.pi) - r / 60.0
 
         a, b = float(rpm[j]), float(rpm[j + 1])
         try:
             root = refine_root(gap, a, b, ga, gb, 0.5)
         except ValueError:  # the rank-k mode changed between the grid and the refinement
             root = a + (b - a) * ga / (ga - gb)
-        m = modes_at(model, root * RPM_TO_RAD_S, n_modes)
-        return CriticalSpeed(float(root), k + 1, float(root / 60.0), m.whirl[k])
+        if seen:  # the whirl of the mode at the evaluated speed nearest the root (within 0.5 rpm)
+            r_near = min(seen, key=lambda r: abs(r - root))
+            lam = seen[r_near]
+            ratio = _whirl_of(model, mode_shape(model, r_near * RPM_TO_RAD_S, lam)[:, None])[0]
+            whirl = whirl_label(max(lam.imag, 0.0), ratio)
+        else:
+            whirl = modes_at(model, root * RPM_TO_RAD_S, n_modes).whirl[k]
+        return CriticalSpeed(float(root), k + 1, float(root / 60.0), whirl)
 
     return sorted(parallel_map(refine, brackets, jobs), key=lambda c: c.rpm)
 

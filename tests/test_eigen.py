@@ -142,3 +142,22 @@ def test_cli_eigen_bad_rpm(cli, spec, needle):
 def test_cli_eigen_bad_option_is_one_line(cli, args, needle):
     assert_input_error(cli("eigen", "--quiet", *args), needle)
 
+
+
+def test_mode_shape_by_inverse_iteration_matches_the_eigenvector(default_model):
+    """The null vector of the quadratic pencil at an eigenvalue is the state eigenvector's
+    displacement part (to a complex factor), hence the same whirl."""
+    omega = 1500 * eigen.RPM_TO_RAD_S
+    A = eigen.state_matrix(*default_model.matrices(omega))
+    lam, vec = np.linalg.eig(A)
+    n = A.shape[0] // 2
+    for i in np.argsort(np.abs(lam))[:12:2]:
+        v = eigen.mode_shape(default_model, omega, lam[i])
+        u = vec[:n, i]
+        scale = (u.conj() @ v) / (u.conj() @ u)
+        assert np.abs(v - scale * u).max() <= 1e-6 * np.abs(v).max()
+    m = eigen.modes_at(default_model, omega)
+    for k in range(6):
+        r = eigen._whirl_of(default_model, eigen.mode_shape(default_model, omega, m.eigenvalues[k])[:, None])[0]
+        assert eigen.whirl_label(m.damped_frequency_rad_s[k], r) == m.whirl[k]
+        assert r == pytest.approx(m.whirl_ratio[k], abs=1e-6)
