@@ -942,9 +942,9 @@ def markdown(results: dict[str, Any]) -> str:
         shown = m if isinstance(m, str) else (f"{m:.3g} {t['unit']}".strip() if m is not None else "-")
         met = {True: "yes", False: "no", None: "not measured"}[t["met"]]
         lines.append(f"| {t['target']} | {t['wanted']} | {shown} | {met} |")
-    run = results.get("run", {})
-    lines += ["", f"(`bench/results.json`: run started {run.get('started', '?')}, commit "
-                  f"{str(results.get('machine', {}).get('commit', '?'))[:10]})"]
+    when = sorted(v["section"]["measured_at"] for v in sec.values() if "measured_at" in v.get("section", {}))
+    span = f"sections measured {when[0]} to {when[-1]}" if when else "no section measured"
+    lines += ["", f"(`bench/results.json`: {span}; commit {str(results.get('machine', {}).get('commit', '?'))[:10]})"]
     return "\n".join(lines)
 
 
