@@ -629,7 +629,10 @@ class _Run:
         b0, b1 = m.Bm @ u0, m.Bm @ slope
         tau = segment_taus(t_k, h, n_sub, t0)
         Y, _ = sample(tau[j:j + 1], m.lam[m.red], eta0[m.red], b0[m.red], b1[m.red], m.Cm_red, m.Du, off, u0, slope)
-        row = int(np.nonzero(self.ssel(key) @ Y[:, 0] < 0)[0][0])
+        S = self.ssel(key) @ Y[:, 0]
+        neg = np.nonzero(S < 0)[0]
+        # the kernel sums in another order: a function it saw at -1e-16 may be +1e-16 here
+        row = int(neg[0]) if len(neg) else int(np.argmin(S))
         tau_e = self.locate(m, row, eta0, b0, b1, u0, slope, off, tau, j)
         for c in self.open_brackets:
             self.brackets[c] = [(ctx, lo, min(hi, tau_e)) if segment_start(ctx) == t0 else (ctx, lo, hi)
