@@ -361,6 +361,37 @@ def throughput_study(directory: Path, quick: bool) -> Path:
     return write_study(directory / "throughput.yaml", "throughput", grid, ALL_CONFS)
 
 
+def _lapack_loop(_: int) -> float:
+    """A fixed compute-bound load (60 eigen decompositions of a 130x130 matrix, one BLAS thread)."""
+    from rfbi_cli.threads import one_blas_thread
+    import scipy.linalg as sla
+
+    a = np.random.default_rng(0).standard_normal((130, 130))
+    with one_blas_thread():
+        t0 = time.perf_counter()
+        for _ in range(60):
+            sla.eig(a, check_finite=False)
+        return time.perf_counter() - t0
+
+
+def machine_efficiency(repeats: int) -> dict[str, Any]:
+    """What two cores give on pure computation: the same load alone and in two processes at once.
+
+    ``2 t_alone / max(t_together)`` is the most a 2-job sweep can reach on this machine
+    (cores that share a host's resources run slower when both are busy)."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
+    alone, together = [], []
+    with ctx.Pool(2) as pool:
+        pool.map(_lapack_loop, range(2))  # warm-up
+        for _ in range(repeats):
+            alone.append(pool.apply(_lapack_loop, (0,)))
+            together.append(max(pool.map(_lapack_loop, range(2), chunksize=1)))
+    a, b = statistics.median(alone), statistics.median(together)
+    return {"alone_s": summary(alone), "together_s": summary(together), "efficiency": 2 * a / b}
+
+
 def _sweep_once(study, directory: Path, jobs: int) -> tuple[float, Any]:
     from rfbi_cli.study.sweep import run_sweep
 
@@ -401,6 +432,9 @@ def section_sweep(ctx: "Context") -> dict[str, Any]:
             res[f"jobs_{jobs}"] = {"wall_s": st, "runs_per_s": runs / st["median"],
                                    "rows_per_s": rows / st["median"], "cases_per_s": len(study.cases) / st["median"]}
         res["efficiency"] = res["jobs_2"]["runs_per_s"] / res["jobs_1"]["runs_per_s"]
+        res["efficiency_per_pair"] = statistics.median(a / b for a, b in zip(walls[1], walls[2]))
+        log("sweep: the machine's own 2-core efficiency on a LAPACK loop")
+        res["machine"] = machine_efficiency(ctx.repeats)
         return res
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -859,7 +893,9 @@ def table(results: dict[str, Any]) -> str:
     if s:
         out.append(f"Sweep throughput ({s['cases']} cases, {s['runs']} runs): jobs 1 {s['jobs_1']['runs_per_s']:.2f} "
                    f"runs/s ({s['jobs_1']['cases_per_s']:.2f} cases/s), jobs 2 {s['jobs_2']['runs_per_s']:.2f} runs/s "
-                   f"({s['jobs_2']['cases_per_s']:.2f} cases/s); efficiency {s['efficiency']:.2f}")
+                   f"({s['jobs_2']['cases_per_s']:.2f} cases/s); efficiency {s['efficiency']:.2f}"
+                   + (f" (median of the paired repeats {s['efficiency_per_pair']:.2f}; the machine's own on a "
+                      f"LAPACK loop {s['machine']['efficiency']:.2f})" if "machine" in s else ""))
     f = sec.get("friction")
     if f and "wall_s" in f:
         out.append(f"friction.yaml, --jobs 2: {f['wall_s']:.1f} s ({f['runs']} runs, {f['runs_per_s']:.2f} runs/s)")
