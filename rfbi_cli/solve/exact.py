@@ -225,6 +225,13 @@ class ModalPhase:
         return (self.Cm @ eta).real + self.Du @ u + offset[:, None]
 
 
+def interval_inputs(exc: Excitation, k: int, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """``u = [x_g'', y_g'', 1]`` at the start of input interval ``k`` and its slope."""
+    ax, ay = exc.ax, exc.ay
+    return (np.array([ax[k], ay[k], 1.0]),
+            np.array([(ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h, 0.0]))
+
+
 class LazySegment:
     """A segment of the compiled loop, kept for the final polish of a peak: its closed
     form (the tuple of :meth:`_Run.refine`) is built only if the bracket survives to the
@@ -237,9 +244,9 @@ class LazySegment:
         self.m, self.t0, self.eta_red, self.k, self.h, self.exc, self.off = m, t0, eta_red, k, h, exc, off
 
     def closed_form(self) -> tuple:
-        m, k, h, ax, ay = self.m, self.k, self.h, self.exc.ax, self.exc.ay
-        slope = np.array([(ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h, 0.0])
-        u0 = np.array([ax[k], ay[k], 1.0]) + slope * (self.t0 - float(self.exc.t[k]))
+        m = self.m
+        u_k, slope = interval_inputs(self.exc, self.k, self.h)
+        u0 = u_k + slope * (self.t0 - float(self.exc.t[self.k]))
         return (m, self.t0, None, m.expand(self.eta_red), m.Bm @ u0, m.Bm @ slope, u0, slope, self.off)
 
 
@@ -344,8 +351,8 @@ class _Run:
         return m.expand(m.Vinv_red @ x)
 
     def offset(self, m: ModalPhase, st: _State) -> np.ndarray:
-        stuck = [j for j, ph in zip(self.sys.isolator_dofs, m.key) if ph == STICK]
-        return m.Cs @ st.z[stuck] if stuck else np.zeros(len(self.names))
+        stuck = self.direct_maps(m.key)[4]
+        return m.Cs @ st.z[stuck] if len(stuck) else np.zeros(len(self.names))
 
     def state_from(self, m: ModalPhase, eta: np.ndarray, t: float, template: _State) -> _State:
         x = (m.V_red @ eta[m.red]).real  # a pair's two modes give twice the real part of one
@@ -663,9 +670,7 @@ class _Run:
         self.last_Y = self.offer_point(self.m, st, u_e)  # the right limit
 
     def _inputs(self, k: int, h: float) -> tuple[np.ndarray, np.ndarray]:
-        ax, ay = self.exc.ax, self.exc.ay
-        return (np.array([ax[k], ay[k], 1.0]),
-                np.array([(ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h, 0.0]))
+        return interval_inputs(self.exc, k, h)
 
     def within_limits(self, y: np.ndarray) -> bool:
         """Finite, and every journal within ``divergence_ratio`` clearances of its centre."""
