@@ -92,15 +92,29 @@ _ALL = [
                         "grid are exceedances and `rotor-rfbi-structure-rfbi` has some at mu >= 0.15; partly when at "
                         "least one of the paper's points is; disagrees when none is.", min_effect=MATERIAL,
        secondary="exceedances elsewhere, or smaller than 5%, are listed but do not count"),
-    _c("F4-mechanism", "stick-slip and machine-isolator interaction: agrees when at every exceedance point of a "
-                       "machine-isolated configuration the machine isolator went from stick to slip and back "
-                       "(`stick_to_slip_machine` and `slip_to_stick_machine` >= 1); disagrees when at none; partly "
-                       "between; not computed without exceedances. (Whether the energy they impart causes the "
-                       "exceedance is not tested: that needs the runs without the transitions.)"),
-    _c("F4-fixed-peaks", f"agrees when the `fixed` spectrum has at least two local maxima standing at least "
-                         f"{100 * PROMINENCE:.0f}% of its maximum above the neighbouring minima, and its largest peak "
-                         "lies within 15% of a building period whose first frequency is a rotor frequency at the "
-                         "operating speed (when the eigen table has them; otherwise only the peak count is judged)."),
+    _c("F4-mechanism", "the paper's mechanism, in three parts, over every study that runs `fixed` beside the "
+                       "machine-isolated configurations along T_s (friction, shaft_flexibility, bearing_damping, "
+                       "bearing_rigidity; a group is one study, configuration, mu and scale). An exceedance is an "
+                       f"isolated peak at least {100 * MATERIAL:.0f}% above `fixed`. (a) Stick-slip: at every "
+                       "exceedance the machine isolator went from stick to slip and back (`stick_to_slip_machine` "
+                       "and `slip_to_stick_machine` >= 1). (b) The transitions impart the energy: in at least "
+                       f"{100 * IN_GENERAL:.0f}% of the groups with exceedances and other points, the median number "
+                       "of transitions (`stick_to_slip_machine + slip_to_stick_machine + reversals_machine`) at the "
+                       f"exceedances is at least {100 * MATERIAL:.0f}% above that at the group's other points. (c) "
+                       "The machine-isolator interaction grows with the machine's mass: over the mass-ratio study's "
+                       "machine-isolated curves (configuration x T_s x mu) the median of Spearman's rank correlation "
+                       f"between the mass ratio and the isolated/fixed ratio is <= -{NO_TREND:g} (a heavier machine, "
+                       "a smaller mass ratio, amplifies more). Agrees when every part that can be judged holds and "
+                       "all three can; partly when some hold; disagrees when none does; a part without data (no "
+                       "exceedance, no mass-ratio table) is not judged; not computed when no part can be.",
+       min_effect=MATERIAL),
+    _c("F4-fixed-peaks", f"(i) the `fixed` spectrum has at least two local maxima standing at least "
+                         f"{100 * PROMINENCE:.0f}% of its maximum above the neighbouring minima, and (ii) its largest "
+                         "peak (the highest interior local maximum over T_s; the ends of the grid do not count) lies "
+                         "within 15% of a building period whose first frequency is a rotor frequency at the "
+                         "operating speed (T_s = 1/f for a whirl frequency f of the rotor on a rigid base at "
+                         "`machine.speed_rpm`). Agrees when both hold; disagrees otherwise (when the rotor's "
+                         "frequencies are not available only (i) is judged).", tolerance=0.15),
     _c("F5-slip-small", f"'insignificant' slips: agrees when every peak machine and building slip is <= "
                         f"{100 * SLIP_SMALL_M:g} cm and every residual offset <= {100 * RESIDUAL_SMALL_M:g} cm; partly "
                         f"when the peaks are <= {100 * 2 * SLIP_SMALL_M:g} cm; disagrees otherwise.",
@@ -153,6 +167,15 @@ _ALL = [
                f"double isolation lowers it by less than {100 * INSIGNIFICANT:.0f} points more; partly when only "
                "the first holds; disagrees otherwise.", min_effect=INSIGNIFICANT),
     # speed (Figures 10-11, Conclusion 4)
+    _c("F10-other-shaft", "a check of the agreement by construction: a second shaft (`studies/other_shaft.yaml`: "
+                          "solid, 0.30 m across instead of 0.229 m, 2.945 m long instead of 2.1 m, its length chosen "
+                          "the same way, for a `rotor-structure-rfbi` threshold of 2150 rpm at T_s = 0.2 s, mu = 0.1) "
+                          "runs the friction study's grid. Agrees when its threshold is within "
+                          f"{100 * SPEED_TOL:.0f}% of 2150 rpm and at least 80% of the friction study's findings get "
+                          "the verdict they get with the default shaft (each computed from the friction table and the "
+                          "rotor's frequencies alone); partly from 50%; disagrees below, or when the threshold is "
+                          f"more than {100 * SPEED_TOL:.0f}% off (then it is not the same threshold).",
+       min_effect=0.8, tolerance=SPEED_TOL),
     _c("C4", "agrees when every configuration has a threshold speed, none survives the bearings' stiffness "
              "symmetrised, and the time response is bounded below and unbounded above the threshold; partly for "
              "some of these; disagrees for none."),
