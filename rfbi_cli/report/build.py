@@ -17,7 +17,8 @@ from .. import __version__
 from . import findings as fnd
 from .document import Bullets, Document, Heading, Image, Para, Table, to_html, to_markdown
 from .figures import FigureRef, eigen_figures, study_figures
-from .collect import Log, StudyRun, run_eigen_set, run_stability_set, run_studies, study_files
+from .collect import (Log, StudyRun, run_eigen_set, run_stability_set, run_studies, shaft_checks, study_files,
+                      study_overrides)
 
 TITLE = "Seismic response of rotating machine-structure-RFBI systems: the paper reproduced"
 #: The paper's threshold speed (Figures 10-11) [rpm].
@@ -73,6 +74,9 @@ def build_report(studies: Path, out: Path, *, results_dir: Path, rpm: np.ndarray
     stability = run_stability_set(results_dir, rpm, log, time_check)
     tables: dict[str, Any] = {name: r.frame for name, r in runs.items()}
     tables.update(eigen=eigen, eigen_symmetric=symmetric, stability=stability)
+    tables["rotor_modes"] = shaft_checks(rpm)
+    if "other_shaft" in runs:
+        tables["other_shaft_modes"] = shaft_checks(rpm, study_overrides(runs["other_shaft"]))
     found = fnd.compute_findings(tables)
     out.mkdir(parents=True, exist_ok=True)
     if log:
@@ -123,6 +127,16 @@ def document(found: Sequence[fnd.Finding], runs: Mapping[str, StudyRun], figures
         doc.add(Table(["finding", "verdict (T_s bare)", "verdict (T_s loaded)", "effect size (loaded)"],
                       [[f"`{b.key}` {b.title}", b.verdict, l_.verdict, l_.effect or "-"]
                        for b, l_ in zip([f for f in found if f.key in MASS_KEYS], mass_findings(loaded["mass_ratio_loaded"]))]))
+    other = next((f for f in found if f.key == "F10-other-shaft" and f.numbers.get("verdicts")), None)
+    if other:
+        doc.add(Heading("The friction study with a second shaft of the same threshold"))
+        doc.add(Para("`studies/other_shaft.yaml`: the friction study's grid with a shaft 0.30 m across and 2.945 m "
+                     "long, its length chosen, like the default's, for the paper's threshold speed. Each finding is "
+                     "computed from the friction table and the rotor's frequencies alone, for either shaft (so a "
+                     "finding that also reads other studies may differ from its verdict above); the share that keeps "
+                     "its verdict is the verdict of `F10-other-shaft`."))
+        doc.add(Table(["finding", "verdict (default shaft)", "verdict (second shaft)"],
+                      [[f"`{k}`", a, b] for k, (a, b) in other.numbers["verdicts"].items()]))
     doc.add(Heading("Figures"))
     for ref in figures:
         doc.add(Image(ref.file, ref.caption))

@@ -215,3 +215,43 @@ def run_stability_set(results_dir: Path, rpm: np.ndarray, log: Log = None,
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(out, indent=1, default=float))
     return out
+
+
+def shaft_checks(rpm: np.ndarray, overrides: Sequence[str] = ()) -> dict[str, Any]:
+    """What the findings need to know about a shaft: the threshold of ``rotor-structure-rfbi`` at
+    the Figure 10 case (linearised ``slide+``, the paper's) and the whirl frequencies of the
+    rotor on a rigid base at its operating speed (``machine.speed_rpm``).
+
+    Parameters
+    ----------
+    rpm : ndarray
+        Speeds of the threshold search [rpm].
+    overrides : sequence of str
+        ``KEY=VALUE`` overrides of the shaft (a study's ``set``), over :data:`EIGEN_SET`.
+
+    Returns
+    -------
+    dict
+        ``threshold_rpm`` (None when stable over ``rpm``), ``rpm`` (the operating speed),
+        ``frequencies_hz`` (the rotor's lowest eight whirl frequencies there, ascending,
+        overdamped modes left out), ``overrides``.
+    """
+    from ..case.eigen_analysis import analyse_case, eigen_model
+    from ..config import load_config
+    from ..threads import one_blas_thread
+
+    cfg = load_config([], list(EIGEN_SET) + list(overrides))
+    speed = float(cfg.machine.speed_rpm)
+    with one_blas_thread():
+        thr = analyse_case(cfg, eigen_model(cfg, "rotor-structure-rfbi"), rpm).threshold
+        rotor = analyse_case(cfg, eigen_model(cfg, "rotor"), np.array([speed]))
+    f = np.asarray(rotor.modes[0].damped_frequency_hz, float)
+    return {"threshold_rpm": thr.rpm, "rpm": speed, "frequencies_hz": sorted(float(v) for v in f[f > 0])[:8],
+            "overrides": list(overrides)}
+
+
+def study_overrides(run: StudyRun) -> list[str]:
+    """The ``set`` of a study's file as ``KEY=VALUE`` overrides."""
+    from ..study.spec import load_study
+
+    return [f"{k}={v}" for k, v in load_study(run.file).spec.set.items()]

@@ -91,6 +91,13 @@ def _speed(run: Any, out: Path) -> list[FigureRef]:
                       "time at 1200 and 2300 rpm (`rotor-structure-rfbi`, T_s = 0.2 s, mu_s = 0.1).", run.name)]
 
 
+def _other_shaft(run: Any, out: Path) -> list[FigureRef]:
+    return [_spectrum(run, out, "other-shaft-disk-acceleration.png",
+                      "Figure 4 with a second shaft of the same threshold speed (0.30 m across, 2.945 m long): peak "
+                      "disk acceleration against T_s for mu_R = mu_s = 0.01-0.20; `fixed` dashed in every panel.",
+                      x=TS, y=PEAK, hue=MU)]
+
+
 #: Study name -> the function drawing its figures.
 STUDY_FIGURES: dict[str, Callable[[Any, Path], list[FigureRef]]] = {
     "friction": _friction,
@@ -103,6 +110,7 @@ STUDY_FIGURES: dict[str, Callable[[Any, Path], list[FigureRef]]] = {
     "bearing_damping": _scaled("machine.bearing_damping_scale", "bearing-damping",
                                "Figure 9: peak disk acceleration with the bearing damping C and C/3"),
     "speed": _speed,
+    "other_shaft": _other_shaft,
 }
 
 

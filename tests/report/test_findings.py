@@ -123,6 +123,39 @@ def noisy_slip() -> pd.DataFrame:
     return f
 
 
+def rotor_at(*hz: float) -> dict:
+    """The rotor's whirl frequencies at its operating speed, as ``shaft_checks`` gives them."""
+    return {"rpm": 880.0, "frequencies_hz": list(hz), "threshold_rpm": 2150.0}
+
+
+SHAFT = rotor_at(7.15)
+
+
+def transitions(at_exceedances: int, elsewhere: int, slip_at_exceedances: bool = True) -> pd.DataFrame:
+    """Machine-isolated peaks 1.2x fixed at mu = 0.2, T_s = 0.8 and 1.0 s only; the machine isolator's
+    transition counts there and at the other points."""
+    frame = friction_frame(periods=(0.5, 0.8, 1.0, 1.2, 1.5), mus=(0.01, 0.2))
+    fixed = frame[frame["configuration"] == "fixed"].set_index("case_index")[PEAK]
+    hit = (frame[MU] == 0.2) & frame[TS].isin([0.8, 1.0]) & frame["configuration"].isin(fnd.MACHINE_ISOLATED)
+    frame.loc[hit, PEAK] = [1.2 * fixed[i] for i in frame.loc[hit, "case_index"]]
+    iso = frame["configuration"].isin(fnd.MACHINE_ISOLATED)
+    n = np.where(hit, at_exceedances, elsewhere)
+    for col in ("stick_to_slip_machine", "slip_to_stick_machine", "reversals_machine"):
+        frame[col] = np.where(iso, n, 0)
+    if not slip_at_exceedances:
+        frame.loc[hit, "slip_to_stick_machine"] = 0
+    return frame
+
+
+def heavier_amplifies(conf, t, m, r):
+    """Isolated over fixed falls as the building gets heavier (a smaller mass ratio amplifies)."""
+    return 1.0 if conf == "fixed" else 0.5 + 1.0 / r
+
+
+def lighter_amplifies(conf, t, m, r):
+    return 1.0 if conf == "fixed" else 0.5 + r / 400
+
+
 FIVE = (0.01, 0.05, 0.1, 0.15, 0.2)
 PAPER_EIGEN = {"fixed": 2150.0, "rotor-structure-rfbi": 2152.0, "rotor-rfbi-structure": 2140.0,
                "rotor-rfbi-structure-rfbi": 1990.0}
@@ -158,9 +191,15 @@ CASES = {
                             each(set_peak(friction_frame(mus=FIVE), [RRSR], lambda r: 2 * r[PEAK]))),
     "F4-exceptions": (fnd.figure4_exceptions, each(exceeding(1.2)),
                       each(exceeding(0.9), exceeding(1.01))),                    # +1%: not an exceedance
-    "F4-mechanism": (fnd.exceedance_mechanism, each(with_counts(exceeding(1.2), 2)),
-                     each(with_counts(exceeding(1.2), 0))),
-    "F4-fixed-peaks": (fnd.fixed_dominant_peaks, each(spectrum([0.4, 1.2])), each(spectrum([0.8]), friction_frame())),
+    "F4-mechanism": (fnd.exceedance_mechanism,
+                     [(transitions(10, 2), None, None, None, fine_mass(heavier_amplifies))],
+                     [(transitions(0, 0), None, None, None, fine_mass(lighter_amplifies)),     # no stick-slip at all
+                      (transitions(2, 2, slip_at_exceedances=False), None, None, None,
+                       fine_mass(lighter_amplifies))]),
+    "F4-fixed-peaks": (fnd.fixed_dominant_peaks,
+                       [(spectrum([0.4, 1.2]),), (spectrum([0.4, 1.2]), rotor_at(1 / 0.4, 1 / 1.2))],
+                       [(spectrum([0.8]),), (friction_frame(),),
+                        (spectrum([0.4, 1.2]), rotor_at(7.15, 21.97))]),  # two peaks, neither tuned to the rotor
     "F5-slip-small": (fnd.slips_insignificant, each(with_counts(friction_frame(), 1)),
                       each(with_counts(friction_frame(), 1, slip=0.26, residual=0.066))),
     "cost": (fnd.double_isolation_unnecessary, each(friction_frame()), each(like_fixed(friction_frame()))),
@@ -195,6 +234,11 @@ CASES = {
              speed_frame(100.0, False, "diverged"))],
            [(eigen_set({c: None for c in EIG3}), eigen_set({c: 2000.0 for c in EIG3}), speed_frame(0.5, True, "ok"))]),
     "F10-threshold": (fnd.threshold_speed, each(eigen_set(PAPER_EIGEN)), each(eigen_set({RSR: 2600.0}))),
+    "F10-other-shaft": (fnd.other_shaft_check,
+                        [(friction_frame(), friction_frame(), SHAFT, SHAFT)],
+                        [(friction_frame(), with_counts(like_fixed(friction_frame(), 2.0), 0, slip=0.3, residual=0.1),
+                          SHAFT, SHAFT),
+                         (friction_frame(), friction_frame(), SHAFT, {**SHAFT, "threshold_rpm": 2300.0})]),
     "F10-same": (fnd.thresholds_like_fixed, each(eigen_set(PAPER_EIGEN)),
                  each(eigen_set({"fixed": 2150.0, RSR: 1800.0, RRS: 1800.0, RRSR: 2150.0}))),
     "F11": (fnd.speed_histories, each(speed_frame(100.0, False, "diverged")),
@@ -263,6 +307,38 @@ def test_time_domain_thresholds_are_a_secondary_reading():
     bare, timed = fnd.thresholds_like_fixed(model), fnd.thresholds_like_fixed(model, stability)
     assert bare.verdict == timed.verdict == fnd.PARTLY
     assert not bare.secondary and "2162 rpm" in timed.secondary and "`stick`" in timed.secondary
+
+
+def test_the_mechanism_is_judged_in_parts():
+    f = fnd.exceedance_mechanism(transitions(10, 2))                       # (c) without a mass-ratio table
+    assert f.verdict == fnd.PARTLY and "(c) not judged" in f.effect and "(a) holds; (b) holds" in f.effect
+    g = fnd.exceedance_mechanism(transitions(2, 2), None, None, None, fine_mass(heavier_amplifies))
+    assert g.verdict == fnd.PARTLY and "(b) fails" in g.effect              # as many transitions elsewhere
+    h = fnd.exceedance_mechanism(friction_frame().assign(stick_to_slip_machine=1, slip_to_stick_machine=1))
+    assert h.verdict == fnd.MISSING                                         # no exceedance, no mass ratio
+    # the exceedances of the shaft study count too (Figure 7's exceptions), grouped by EI scale
+    shaft = transitions(10, 2).assign(**{"machine.shaft.ei_scale": 0.01})
+    stiff = with_counts(friction_frame(periods=(0.5, 0.8, 1.0, 1.2, 1.5), mus=(0.01, 0.2)), 2)
+    shaft = pd.concat([shaft, stiff.assign(**{"machine.shaft.ei_scale": 1.0})])    # EI: no exceedance
+    k = fnd.exceedance_mechanism(None, shaft, None, None, fine_mass(heavier_amplifies))
+    assert k.verdict == fnd.AGREES and "ei_scale 0.01" in k.computed
+
+
+def test_the_resonance_part_needs_the_largest_interior_peak_tuned():
+    tuned = fnd.fixed_dominant_peaks(spectrum([0.4, 1.2]), rotor_at(1 / 0.45))   # within 15% of 0.4 s
+    assert tuned.verdict == fnd.AGREES and tuned.numbers["resonance"]
+    off = fnd.fixed_dominant_peaks(spectrum([0.4, 1.2]), rotor_at(1 / 0.6, 1 / 0.8))
+    assert off.verdict == fnd.DISAGREES and off.numbers["resonance"] is False
+    # a spectrum falling from the grid's first period has no peak to explain
+    falling = set_peak(friction_frame(periods=(0.1, 0.2, 0.3, 0.5)), ["fixed"], lambda r: 1 / r[TS])
+    assert fnd.fixed_dominant_peaks(falling, rotor_at(10.0)).numbers["resonance"] is False
+
+
+def test_the_other_shaft_compares_like_with_like():
+    f = fnd.other_shaft_check(friction_frame(), like_fixed(friction_frame()), SHAFT, SHAFT)
+    assert f.verdict == fnd.PARTLY and f.numbers["changed"]                 # 7 of 13 kept
+    assert "F10-other-shaft" not in f.numbers["verdicts"]                   # it does not judge itself
+    assert fnd.other_shaft_check(friction_frame(), None, SHAFT, SHAFT).verdict == fnd.MISSING
 
 
 def test_every_finding_can_say_which_is_more_plausible():

@@ -1,7 +1,8 @@
 """The paper's findings, each checked against the results tables.
 
 One module per study holds its findings: :mod:`.friction` (Figures 4-5), :mod:`.mass_ratio`
-(Figure 6), :mod:`.machine` (shaft and bearings, Figures 7-9), :mod:`.speed` (Figures 10-11).
+(Figure 6), :mod:`.machine` (shaft and bearings, Figures 7-9), :mod:`.speed` (Figures 10-11),
+:mod:`.other_shaft` (the friction study with a second shaft of the same threshold speed).
 Every function takes tables (a results table of one study, or eigen tables) and returns a
 :class:`Finding`: the paper's claim, what this tool computes (with the numbers), a verdict
 computed from the numbers (never written by hand), its effect size and, where the tool
@@ -32,6 +33,7 @@ from .machine import (PAPER_FACTORS, bearing_damping_matters, bearing_rigidity_i
                       reduction_factors)
 from .mass_ratio import (mass_ratio_insignificant, period_comparisons, resonance_and_jump,  # noqa: F401
                          rotor_structure_rfbi_constant)
+from .other_shaft import other_shaft_check  # noqa: F401
 from .speed import (PAPER_SAME_AS_FIXED, instability_cause, speed_histories, threshold_speed,  # noqa: F401
                     thresholds_like_fixed)
 
@@ -46,9 +48,9 @@ FINDINGS: list[tuple[Callable[..., Finding], tuple[str, ...]]] = [
     (long_periods_little_change, ("friction",)),
     (double_isolation_best_short, ("friction",)),
     (tuning_region_best, ("friction",)),
-    (fixed_dominant_peaks, ("friction",)),
+    (fixed_dominant_peaks, ("friction", "rotor_modes")),
     (figure4_exceptions, ("friction",)),
-    (exceedance_mechanism, ("friction",)),
+    (exceedance_mechanism, ("friction", "shaft_flexibility", "bearing_damping", "bearing_rigidity", "mass_ratio")),
     (slips_insignificant, ("friction",)),
     (double_isolation_unnecessary, ("friction",)),
     (mass_ratio_insignificant, ("mass_ratio",)),
@@ -64,6 +66,7 @@ FINDINGS: list[tuple[Callable[..., Finding], tuple[str, ...]]] = [
     (bearing_rigidity_insignificant, ("bearing_rigidity",)),
     (instability_cause, ("eigen", "eigen_symmetric", "speed")),
     (threshold_speed, ("eigen",)),
+    (other_shaft_check, ("friction", "other_shaft", "rotor_modes", "other_shaft_modes")),
     (thresholds_like_fixed, ("eigen", "stability")),
     (speed_histories, ("speed", "eigen")),
 ]
@@ -71,5 +74,6 @@ FINDINGS: list[tuple[Callable[..., Finding], tuple[str, ...]]] = [
 
 def compute_findings(tables: Mapping[str, Any]) -> list[Finding]:
     """Every finding from ``tables``: study name -> results table, ``eigen`` and
-    ``eigen_symmetric`` -> {configuration: EigenResult}; a missing table gives ``not computed``."""
+    ``eigen_symmetric`` -> {configuration: EigenResult}, ``rotor_modes`` and ``other_shaft_modes``
+    -> :func:`~rfbi_cli.report.collect.shaft_checks` of each shaft; a missing table gives ``not computed``."""
     return [fn(*(tables.get(name) for name in needs)) for fn, needs in FINDINGS]

@@ -115,6 +115,7 @@ TITLES = {
     "F10-threshold": "threshold speed about 2150 rpm (rotor-structure-RFBI)",
     "F10-same": "isolated thresholds almost those of fixed, except rotor-RFBI-structure-RFBI",
     "F11": "stable at 1200 rpm, unbounded at 2300 rpm",
+    "F10-other-shaft": "check: a second shaft with the same threshold leaves the friction findings' verdicts",
 }
 
 #: Known reasons the model or the lost figures give for a difference, by key.
@@ -207,6 +208,10 @@ PHYSICS = {
     "F10-threshold": "By construction (see above): no evidence either way. Settle it: the paper's shaft geometry.",
     "F11": "More plausible: the paper: beyond the threshold the linear bearing model grows without bound (here it "
            "reaches contact, `journal_contact`). Settle it: the speed study.",
+    "F10-other-shaft": "The verdicts that change with the shaft are not evidence for or against the paper: they "
+                       "depend on a dimension the paper's lost Figure 3 held, and a threshold speed does not fix it "
+                       "(it pins the first bending frequency, not the shaft's mass or its higher modes). Settle it: "
+                       "the paper's shaft (its Figure 3, or the thesis it comes from) in `machine.shaft`.",
     "F10-same": "More plausible: the paper, for the machine as it runs. A permanent slide (sgn = +1) is a "
                 "linearisation the machine never keeps: after the record its isolator sticks, and held isolators "
                 "give the fixed-base threshold. Settle it: the time-domain check (record + free decay, bisected in "

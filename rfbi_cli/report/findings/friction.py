@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
 import pandas as pd
 
 from .base import (AGREES, ALL, CONSIDERABLE, DISAGREES, FIXED, FLAT_SPREAD, ISOLATED, MACHINE_ISOLATED, MATERIAL,
                    MISSING, MU, NO_TREND, PARTLY, PEAK, PROMINENCE, SLIP, TREND, TS, Finding, _confs, _fmt_list,
-                   _missing, _mus, _ok, all_some_none, ratio_to, trend_over_mu)
-from .criteria import INSIGNIFICANT, LONG_PERIOD, RESIDUAL_SMALL_M, SLIP_SMALL_M
+                   _missing, _mus, _ok, _spearman, all_some_none, ratio_to, trend_over_mu)
+from .criteria import CRITERIA, IN_GENERAL, INSIGNIFICANT, LONG_PERIOD, RESIDUAL_SMALL_M, SLIP_SMALL_M
 
 
 def isolation_reduces(friction: pd.DataFrame | None) -> Finding:
@@ -269,30 +272,110 @@ def figure4_exceptions(friction: pd.DataFrame | None) -> Finding:
                        not f.empty for f in found.values()) else "")
 
 
-def exceedance_mechanism(friction: pd.DataFrame | None) -> Finding:
-    """Figure 4 text: the exceedances come from stick-slip transitions of the machine's isolator."""
+#: The scale columns that split a study's table into groups along T_s (one per study that has them).
+SCALES = ("machine.shaft.ei_scale", "machine.bearing_damping_scale", "machine.bearing_stiffness_scale")
+#: The machine isolator's transition counts: stick to slip, slip to stick, slip reversals.
+TRANSITIONS = ("stick_to_slip_machine", "slip_to_stick_machine", "reversals_machine")
+
+
+def mechanism_groups(name: str, frame: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
+    """One table per (configuration, mu, scale) of a machine-isolated configuration along T_s, with
+    the isolated/fixed ratio (``ratio``) and the transition count (``transitions``) at each T_s."""
+    scale = next((c for c in SCALES if c in frame.columns and frame[c].nunique() > 1), None)
+    on = (TS, MU) + ((scale,) if scale else ())
+    count = [c for c in TRANSITIONS if c in frame.columns]
+    out = []
+    for c in _confs(frame, MACHINE_ISOLATED):
+        ratio = ratio_to(frame, c, FIXED, on=on).rename("ratio")
+        rows = frame[frame["configuration"] == c]
+        n = rows.groupby(list(on))[count].max().sum(axis=1).rename("transitions")
+        s2s = rows.groupby(list(on))[list(TRANSITIONS[:2])].min().min(axis=1).rename("both")
+        joined = pd.concat([ratio, n, s2s], axis=1, join="inner").reset_index()
+        for keys, g in joined.groupby([k for k in on if k != TS]):
+            keys = keys if isinstance(keys, tuple) else (keys,)
+            label = f"{name} `{c}` " + ", ".join(
+                f"{'mu' if k == MU else k.rsplit('.', 1)[-1]} {float(v):g}" for k, v in zip(on[1:], keys))
+            out.append((label, g.sort_values(TS)))
+    return out
+
+
+def exceedance_mechanism(friction: pd.DataFrame | None, shaft: pd.DataFrame | None = None,
+                         damping: pd.DataFrame | None = None, rigidity: pd.DataFrame | None = None,
+                         mass: pd.DataFrame | None = None) -> Finding:
+    """Figure 4 text: the exceedances come from the RFBI's stick-slip transitions imparting energy,
+    and from the machine-isolator interaction when the machine's masses are large.
+
+    Judged in three parts (:data:`~.criteria.CRITERIA` ``F4-mechanism``) over every study with
+    ``fixed`` beside the machine-isolated configurations along T_s, and the mass-ratio study.
+    """
     claim = ("The exceedances are due to the non-linear stick-slip and slip-reversal transitions of the RFBI "
-             "imparting significant energy into the machine, and to the interaction between the machine and its "
-             "isolator when their masses are relatively large.")
-    key, src = "F4-mechanism", "Figure 4 text"
-    cols = ("stick_to_slip_machine", "slip_to_stick_machine")
-    if friction is None or not all(c in friction.columns for c in cols):
-        return _missing(key, src, claim, "friction (with transition counts)")
-    pts, flags = [], []
-    for c in _confs(friction, MACHINE_ISOLATED):
-        ex = exceedances(friction, c)
-        rows = friction[friction["configuration"] == c]
-        for t, m in zip(ex[TS], ex[MU]):
-            r = rows[np.isclose(rows[TS].to_numpy(float), t) & np.isclose(rows[MU].to_numpy(float), m)]
-            ok = bool(len(r)) and bool((r[cols[0]] >= 1).all() and (r[cols[1]] >= 1).all())
-            flags.append(ok)
-            pts.append(f"`{c}` T_s = {t:g}, mu = {m:g}: {'stick-slip' if ok else 'no stick-slip'}")
-    if not flags:
-        return Finding(key, src, claim, "no exceedance (>= 5%) to explain", MISSING)
-    return Finding(key, src, claim, "at each exceedance point: " + "; ".join(pts) + ".", all_some_none(flags),
-                   "The transitions are counted; that their energy causes the exceedance is not tested.",
-                   numbers={"points": len(flags), "with_stick_slip": int(sum(flags))},
-                   effect=f"{sum(flags)} of {len(flags)} exceedance points with stick-slip")
+             "imparting significant energy into the machine; in addition, the interaction between the machine "
+             "and its isolator contributes significantly to the amplifications if the masses of the machine and "
+             "its base are relatively large.")
+    key, src = "F4-mechanism", "Figure 4 text (also Figures 7 and 9)"
+    studies = {"friction": friction, "shaft_flexibility": shaft, "bearing_damping": damping,
+               "bearing_rigidity": rigidity}
+    groups = [gr for name, f in studies.items()
+              if f is not None and all(c in f.columns for c in TRANSITIONS[:2]) and FIXED in set(f["configuration"])
+              for gr in mechanism_groups(name, f)]
+    thr = 1 + MATERIAL - 1e-12
+    ex = [(label, g[g["ratio"] >= thr]) for label, g in groups]
+    n_ex = sum(len(e) for _, e in ex)
+    parts: dict[str, bool | None] = {"a": None, "b": None, "c": None}
+    text = []
+    if n_ex:
+        with_ss = sum(int((e["both"] >= 1).sum()) for _, e in ex)
+        parts["a"] = with_ss == n_ex
+        text.append(f"(a) {n_ex} exceedances in {sum(1 for _, e in ex if len(e))} groups; the machine isolator "
+                    f"stuck and slipped at {with_ss} of them")
+        judged, more, lines = 0, 0, []
+        for label, g in groups:
+            hit = g["ratio"] >= thr
+            if hit.all() or not hit.any():
+                continue
+            a_, b_ = float(g.loc[hit, "transitions"].median()), float(g.loc[~hit, "transitions"].median())
+            ok = a_ >= (1 + MATERIAL) * b_ and a_ > 0
+            judged += 1
+            more += ok
+            lines.append(f"{label}: {a_:g} vs {b_:g}")
+        if judged:
+            parts["b"] = more >= IN_GENERAL * judged
+            text.append(f"(b) median transitions at the exceedances vs the group's other points: " + "; ".join(lines)
+                        + f" (more by >= {100 * MATERIAL:.0f}% in {more} of {judged} groups; needs "
+                        f"{100 * IN_GENERAL:.0f}%)")
+    else:
+        text.append(f"(a), (b): no exceedance (>= {100 * MATERIAL:.0f}% above `fixed`) in "
+                    + (", ".join(n for n, f in studies.items() if f is not None) or "no table") + ": not judged")
+    rho = []
+    if mass is not None and FIXED in set(mass["configuration"]):
+        from .mass_ratio import X
+        for c in _confs(mass, MACHINE_ISOLATED):
+            r = ratio_to(mass, c, FIXED, on=(TS, MU, X)).rename("ratio").reset_index()
+            for _, g in r.groupby([TS, MU]):
+                rho.append(_spearman(g[X].to_numpy(float), g["ratio"].to_numpy(float)))
+    if rho:
+        med = float(np.median(rho))
+        parts["c"] = med <= -NO_TREND
+        text.append(f"(c) median rank correlation between the mass ratio and the isolated/fixed ratio over "
+                    f"{len(rho)} machine-isolated curves: {med:.2f} (needs <= -{NO_TREND:g})")
+    else:
+        text.append("(c) no mass-ratio table with `fixed`: not judged")
+    judged_parts = {k: v for k, v in parts.items() if v is not None}
+    if not judged_parts:
+        return Finding(key, src, claim, "; ".join(text) + ".", MISSING)
+    if all(judged_parts.values()):
+        verdict = AGREES if len(judged_parts) == 3 else PARTLY
+    else:
+        verdict = PARTLY if any(judged_parts.values()) else DISAGREES
+    effect = "; ".join(f"({k}) {'holds' if v else 'fails'}" if v is not None else f"({k}) not judged"
+                       for k, v in parts.items())
+    note = ""
+    if verdict != AGREES:
+        note = ("Counting transitions shows where they happen, not that their energy causes the exceedance; that "
+                "needs the same runs without the transitions (a smoothed friction law), which this tool does not "
+                "have.")
+    return Finding(key, src, claim, "; ".join(text) + ".", verdict, note,
+                   numbers={"exceedances": n_ex, "parts": parts, "mass_ratio_rho": rho}, effect=effect)
 
 
 def tuning_region_best(friction: pd.DataFrame | None) -> Finding:
@@ -340,22 +423,58 @@ def _prominent_peaks(values: np.ndarray, prominence: float = PROMINENCE) -> list
     return out
 
 
-def fixed_dominant_peaks(friction: pd.DataFrame | None) -> Finding:
-    """Figure 4 text: the fixed-base spectra contain several dominant peaks."""
+def _largest_interior_peak(spectrum: pd.Series) -> float | None:
+    """T_s of the highest interior local maximum of a spectrum (the grid's ends do not count)."""
+    v = spectrum.to_numpy(float)
+    inner = [i for i in range(1, len(v) - 1) if v[i] >= v[i - 1] and v[i] >= v[i + 1]]
+    return float(spectrum.index[max(inner, key=lambda i: v[i])]) if inner else None
+
+
+def fixed_dominant_peaks(friction: pd.DataFrame | None, rotor: Mapping[str, Any] | None = None) -> Finding:
+    """Figure 4 text: the fixed-base spectra contain several dominant peaks, from rotor-building resonance.
+
+    ``rotor`` is :func:`~rfbi_cli.report.collect.shaft_checks`'s answer: the rotor's whirl
+    frequencies on a rigid base at the operating speed (``frequencies_hz``, ``rpm``).
+    """
     claim = ("The response spectra of the fixed-base cases contain several dominant peaks: significant energy "
-             "is transmitted into the machine where its dominant frequencies are tuned to the structure's.")
+             "is transmitted into the machine where its dominant frequencies are tuned to the structure's "
+             "natural frequency (resonance).")
     key, src = "F4-fixed-peaks", "Figure 4 text"
     if friction is None:
         return _missing(key, src, claim, "friction")
+    tol = CRITERIA[key].tolerance
     fixed = _ok(friction[friction["configuration"] == FIXED], PEAK).groupby(TS)[PEAK].max().sort_index()
     peaks = _prominent_peaks(fixed.to_numpy(float))
     at = [float(fixed.index[i]) for i in peaks]
-    verdict = AGREES if len(peaks) >= 2 else DISAGREES
-    return Finding(key, src, claim,
-                   f"`fixed` spectrum: {len(peaks)} dominant peak(s) at T_s = " + (", ".join(f"{t:g}" for t in at) or "-")
-                   + " s. The resonance mechanism (the peak's period against the rotor's frequencies) is not judged "
-                   "here: the eigen table is at T_s = 0.2 s only.", verdict,
-                   numbers={"peaks_at": at}, effect=f"{len(peaks)} peaks of prominence >= {PROMINENCE:g} x max",
+    several = len(peaks) >= 2
+    text = (f"`fixed` spectrum: {len(peaks)} dominant peak(s) at T_s = " + (", ".join(f"{t:g}" for t in at) or "-")
+            + f" s (prominence >= {PROMINENCE:g} x max).")
+    numbers: dict[str, Any] = {"peaks_at": at}
+    resonance = None
+    freqs = [float(f) for f in (rotor or {}).get("frequencies_hz", []) if f > 0]
+    if freqs:
+        largest = _largest_interior_peak(fixed)
+        tuned = {f: 1.0 / f for f in freqs}
+        if largest is None:
+            resonance = False
+            text += " The `fixed` spectrum has no interior local maximum: no peak to explain."
+        else:
+            near = {f: t for f, t in tuned.items() if abs(largest - t) <= tol * t}
+            resonance = bool(near)
+            in_grid = [f"{t:.3g} s ({f:.2f} Hz)" for f, t in tuned.items()
+                       if fixed.index.min() * (1 - tol) <= t <= fixed.index.max() * (1 + tol)]
+            text += (f" Its largest peak is at T_s = {largest:g} s; the rotor's whirl frequencies at "
+                     f"{(rotor or {}).get('rpm', float('nan')):g} rpm put the tuning periods 1/f inside the grid at "
+                     + (", ".join(in_grid) or "none") + f": the largest peak is "
+                     + ("within" if resonance else "not within") + f" {100 * tol:.0f}% of one.")
+        numbers.update(largest_peak=largest, tuning_periods=sorted(tuned.values()), resonance=resonance)
+    else:
+        text += " The rotor's frequencies are not available: only the peak count is judged."
+    verdict = AGREES if several and resonance is not False else DISAGREES
+    effect = f"{len(peaks)} peaks of prominence >= {PROMINENCE:g} x max (needs 2)"
+    if resonance is not None:
+        effect += f"; largest peak {'at' if resonance else 'not at'} a rotor-building tuning period"
+    return Finding(key, src, claim, text, verdict, numbers=numbers, effect=effect,
                    secondary="peaks of prominence >= 0.05 x max (a reading added after the results were seen): T_s = "
                              + (", ".join(f"{float(fixed.index[i]):g}" for i in _prominent_peaks(fixed.to_numpy(float), 0.05))
                                 or "none") + " s")

@@ -1,0 +1,84 @@
+"""A check of the agreement by construction: the friction study's findings with a second shaft of
+the same threshold speed (``studies/other_shaft.yaml``)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import pandas as pd
+
+from .base import AGREES, DISAGREES, MISSING, PARTLY, SPEED_TOL, Finding, _missing
+from .criteria import CRITERIA
+
+#: The paper's threshold speed of rotor-structure-RFBI (Figures 10-11) [rpm].
+PAPER_THRESHOLD = 2150.0
+
+FindingFn = Callable[..., Finding]
+
+
+def friction_verdicts(findings: Sequence[tuple[FindingFn, tuple[str, ...]]], friction: pd.DataFrame,
+                      rotor: Mapping[str, Any] | None) -> dict[str, Finding]:
+    """Every finding whose first table is the friction study's, from ``friction`` and the rotor's
+    frequencies (``rotor_modes``) alone: the other tables it reads are left out, the same way for
+    either shaft."""
+    given = {"friction": friction, "rotor_modes": rotor}
+    out = {}
+    for fn, needs in findings:
+        if needs and needs[0] == "friction" and fn is not other_shaft_check:
+            f = fn(*(given.get(n) for n in needs))
+            out[f.key] = f
+    return out
+
+
+def other_shaft_check(friction: pd.DataFrame | None, other: pd.DataFrame | None,
+                      rotor: Mapping[str, Any] | None = None, other_checks: Mapping[str, Any] | None = None,
+                      findings: Sequence[tuple[FindingFn, tuple[str, ...]]] | None = None) -> Finding:
+    """The default shaft was chosen to give the paper's threshold; a second shaft chosen the same
+    way gives the friction study's findings the same verdicts (or not).
+
+    Parameters
+    ----------
+    friction, other : DataFrame
+        The friction study with the default shaft and the same grid with the second shaft.
+    rotor, other_checks : mapping
+        :func:`~rfbi_cli.report.collect.shaft_checks` of the default and of the second shaft
+        (``threshold_rpm``, ``frequencies_hz``).
+    findings : sequence, optional
+        The findings registry (default :data:`rfbi_cli.report.findings.FINDINGS`).
+    """
+    claim = ("(A check, not a claim of the paper.) The threshold speed of about 2150 rpm agrees by construction: "
+             "the default shaft was chosen to give it. A different shaft chosen the same way should leave the "
+             "other verdicts where they are, if they do not rest on that choice.")
+    key, src = "F10-other-shaft", "Figures 10-11; the friction study (Figures 4-5) rerun"
+    if friction is None or other is None:
+        return _missing(key, src, claim, "friction and other_shaft")
+    if findings is None:
+        from . import FINDINGS as findings  # the registry (imported here: it imports this module)
+    thr = (other_checks or {}).get("threshold_rpm")
+    base = friction_verdicts(findings, friction, rotor)
+    alt = friction_verdicts(findings, other, other_checks)
+    keys = [k for k in base if base[k].verdict != MISSING or alt[k].verdict != MISSING]
+    same = [k for k in keys if base[k].verdict == alt[k].verdict]
+    share = len(same) / len(keys) if keys else 0.0
+    c = CRITERIA[key]
+    thr_ok = thr is not None and abs(thr / PAPER_THRESHOLD - 1) <= c.tolerance
+    if not keys:
+        return _missing(key, src, claim, "friction findings")
+    verdict = (AGREES if share >= c.min_effect else PARTLY if share >= 0.5 else DISAGREES) if thr_ok else DISAGREES
+    changed = [k for k in keys if k not in same]
+    thr_text = f"{thr:.0f} rpm" if thr is not None else "none in the range"
+    computed = (f"the second shaft's threshold (`rotor-structure-rfbi`, T_s = 0.2 s, mu = 0.1): {thr_text} "
+                f"({'within' if thr_ok else 'not within'} {100 * SPEED_TOL:.0f}% of {PAPER_THRESHOLD:.0f}); "
+                f"{len(same)} of {len(keys)} friction findings keep their verdict"
+                + ("; changed: " + "; ".join(f"`{k}` {base[k].verdict} -> {alt[k].verdict}" for k in changed)
+                   if changed else "") + ".")
+    note = ""
+    if verdict != AGREES:
+        note = ("The verdicts that changed rest on the shaft, whose dimensions the paper's lost Figure 3 held; "
+                "for those the reproduction cannot say whether the paper's claim holds for the paper's machine.")
+    return Finding(key, src, claim, computed, verdict, note,
+                   numbers={"threshold_rpm": thr, "same": same, "changed": changed,
+                            "verdicts": {k: (base[k].verdict, alt[k].verdict) for k in keys}},
+                   effect=f"{len(same)} of {len(keys)} verdicts unchanged ({100 * share:.0f}%; needs "
+                          f"{100 * c.min_effect:.0f}%), threshold {thr_text}")
