@@ -178,13 +178,23 @@ PHYSICS = {
                        "little at T_s > 1 s, as the paper says. Settle it: the ratio by configuration and mu at "
                        "T_s > 1 s from this study (shown), against the paper's lost Figure 4.",
     "F4-double-isolation": "More plausible: the paper; two fuses in series pass the least. Settle it: the friction study.",
-    "F4-mechanism": "The mechanism is plausible (a stick-slip transition is a force jump); that it causes the "
-                    "exceedances needs a counterfactual. Settle it: the same runs with the Newmark integrator and "
-                    "a velocity threshold, or with a smoothed friction law, compared point by point.",
-    "F4-fixed-peaks": "Undecided: the fixed-base spectrum has several local peaks (see the secondary reading), but "
-                      "none stands 20% of the maximum above its neighbours: the resonances of this shaft are weaker "
-                      "or closer together than the paper's. Settle it: the rotor's frequencies at 880 rpm against "
-                      "the floor's dominant periods (the eigen table at each T_s), with the paper's shaft.",
+    "F4-mechanism": "Undecided on the energy, against the paper on the counts. The exceedances here (the EI/100 "
+                    "shaft at mu = 0.2) come where the machine's isolator sticks most of the time and slips in a "
+                    "few bursts without reversals, with fewer transitions than the points that do not exceed: if "
+                    "the transitions impart the energy, it is the size of each jump, not their number. And a "
+                    "heavier machine (a smaller mass ratio) lowers the isolated/fixed ratio here rather than "
+                    "raising it (with T_s of the bare building a heavy machine also detunes the building; see the "
+                    "secondary reading for the loaded basis). Settle it: the work of the machine isolator's friction "
+                    "force on the machine over each slip burst (`rfbi run --history` at the exceedance points), and "
+                    "the same runs with a regularised friction law that removes the jumps, compared point by point.",
+    "F4-fixed-peaks": "More plausible: this tool, for this machine. The rotor's whirl modes that fall on the T_s grid "
+                      "(7.15 and 7.46 Hz at 880 rpm: T_s of about 0.14 s) are about 70% critically damped by the "
+                      "bearings (see C3b), so tuning the building to them amplifies little: the `fixed` spectrum "
+                      "dips at 0.15 s, and its shape follows the floor motion the record gives; the lightly damped "
+                      "modes (22-25 Hz, 1-5% damping) would need T_s of about 0.04 s, below any building here. The "
+                      "paper's machine (its lost Figure 3) may have had lightly damped modes in the buildings' range. "
+                      "Settle it: the paper's shaft and bearings, or the fixed-base study on a grid down to T_s = "
+                      "0.03 s, where the 22-25 Hz modes are tuned.",
     "cost": "More plausible: this tool's number, with the paper's reasoning: the second isolator still lowers the "
             "median peak by about 0.2 of the fixed-base value here; whether that is worth its cost is not a "
             "physics question. Settle it: the friction study's ratios (shown) against a cost model.",

@@ -301,12 +301,13 @@ def mechanism_groups(name: str, frame: pd.DataFrame) -> list[tuple[str, pd.DataF
 
 def exceedance_mechanism(friction: pd.DataFrame | None, shaft: pd.DataFrame | None = None,
                          damping: pd.DataFrame | None = None, rigidity: pd.DataFrame | None = None,
-                         mass: pd.DataFrame | None = None) -> Finding:
+                         mass: pd.DataFrame | None = None, loaded: pd.DataFrame | None = None) -> Finding:
     """Figure 4 text: the exceedances come from the RFBI's stick-slip transitions imparting energy,
     and from the machine-isolator interaction when the machine's masses are large.
 
     Judged in three parts (:data:`~.criteria.CRITERIA` ``F4-mechanism``) over every study with
-    ``fixed`` beside the machine-isolated configurations along T_s, and the mass-ratio study.
+    ``fixed`` beside the machine-isolated configurations along T_s, and the mass-ratio study;
+    part (c) on the loaded-basis mass-ratio table (``loaded``) is a secondary reading.
     """
     claim = ("The exceedances are due to the non-linear stick-slip and slip-reversal transitions of the RFBI "
              "imparting significant energy into the machine; in addition, the interaction between the machine "
@@ -346,13 +347,10 @@ def exceedance_mechanism(friction: pd.DataFrame | None, shaft: pd.DataFrame | No
     else:
         text.append(f"(a), (b): no exceedance (>= {100 * MATERIAL:.0f}% above `fixed`) in "
                     + (", ".join(n for n, f in studies.items() if f is not None) or "no table") + ": not judged")
-    rho = []
-    if mass is not None and FIXED in set(mass["configuration"]):
-        from .mass_ratio import X
-        for c in _confs(mass, MACHINE_ISOLATED):
-            r = ratio_to(mass, c, FIXED, on=(TS, MU, X)).rename("ratio").reset_index()
-            for _, g in r.groupby([TS, MU]):
-                rho.append(_spearman(g[X].to_numpy(float), g["ratio"].to_numpy(float)))
+    rho = _mass_trend(mass)
+    rho_loaded = _mass_trend(loaded)
+    secondary = (f"(c) with T_s of the loaded building (`mass_ratio_loaded`, a reading added after the results "
+                 f"were seen): median rank correlation {float(np.median(rho_loaded)):.2f}") if rho_loaded else ""
     if rho:
         med = float(np.median(rho))
         parts["c"] = med <= -NO_TREND
@@ -375,7 +373,23 @@ def exceedance_mechanism(friction: pd.DataFrame | None, shaft: pd.DataFrame | No
                 "needs the same runs without the transitions (a smoothed friction law), which this tool does not "
                 "have.")
     return Finding(key, src, claim, "; ".join(text) + ".", verdict, note,
-                   numbers={"exceedances": n_ex, "parts": parts, "mass_ratio_rho": rho}, effect=effect)
+                   numbers={"exceedances": n_ex, "parts": parts, "mass_ratio_rho": rho}, effect=effect,
+                   secondary=secondary)
+
+
+def _mass_trend(mass: pd.DataFrame | None) -> list[float]:
+    """Spearman's rank correlation between the mass ratio and the isolated/fixed ratio, one per
+    machine-isolated curve (configuration x T_s x mu) of a mass-ratio table."""
+    if mass is None or FIXED not in set(mass["configuration"]):
+        return []
+    from .mass_ratio import X
+
+    rho = []
+    for c in _confs(mass, MACHINE_ISOLATED):
+        r = ratio_to(mass, c, FIXED, on=(TS, MU, X)).rename("ratio").reset_index()
+        for _, g in r.groupby([TS, MU]):
+            rho.append(_spearman(g[X].to_numpy(float), g["ratio"].to_numpy(float)))
+    return rho
 
 
 def tuning_region_best(friction: pd.DataFrame | None) -> Finding:

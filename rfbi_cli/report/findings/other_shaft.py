@@ -31,6 +31,20 @@ def friction_verdicts(findings: Sequence[tuple[FindingFn, tuple[str, ...]]], fri
     return out
 
 
+def peak_change(friction: pd.DataFrame, other: pd.DataFrame) -> dict[str, tuple[float, float]]:
+    """|other / default - 1| of the peak disk acceleration at each (T_s, mu): median and largest, per configuration."""
+    from .base import MU, PEAK, TS, _ok
+
+    out = {}
+    for c in friction["configuration"].unique():
+        a = _ok(friction[friction["configuration"] == c], PEAK).groupby([TS, MU])[PEAK].max()
+        b = _ok(other[other["configuration"] == c], PEAK).groupby([TS, MU])[PEAK].max()
+        r = (pd.concat([a.rename("a"), b.rename("b")], axis=1, join="inner").eval("b / a") - 1).abs()
+        if len(r):
+            out[str(c)] = (float(r.median()), float(r.max()))
+    return out
+
+
 def other_shaft_check(friction: pd.DataFrame | None, other: pd.DataFrame | None,
                       rotor: Mapping[str, Any] | None = None, other_checks: Mapping[str, Any] | None = None,
                       findings: Sequence[tuple[FindingFn, tuple[str, ...]]] | None = None) -> Finding:
@@ -67,18 +81,33 @@ def other_shaft_check(friction: pd.DataFrame | None, other: pd.DataFrame | None,
         return _missing(key, src, claim, "friction findings")
     verdict = (AGREES if share >= c.min_effect else PARTLY if share >= 0.5 else DISAGREES) if thr_ok else DISAGREES
     changed = [k for k in keys if k not in same]
+    unjudged = [k for k in base if k not in keys]
+    change = peak_change(friction, other)
+    first = [list((rotor or {}).get("frequencies_hz", []))[:4], list((other_checks or {}).get("frequencies_hz", []))[:4]]
     thr_text = f"{thr:.0f} rpm" if thr is not None else "none in the range"
     computed = (f"the second shaft's threshold (`rotor-structure-rfbi`, T_s = 0.2 s, mu = 0.1): {thr_text} "
                 f"({'within' if thr_ok else 'not within'} {100 * SPEED_TOL:.0f}% of {PAPER_THRESHOLD:.0f}); "
                 f"{len(same)} of {len(keys)} friction findings keep their verdict"
                 + ("; changed: " + "; ".join(f"`{k}` {base[k].verdict} -> {alt[k].verdict}" for k in changed)
-                   if changed else "") + ".")
-    note = ""
+                   if changed else "")
+                + (" (not judged from the friction table alone with either shaft: "
+                   + ", ".join(f"`{k}`" for k in unjudged) + ")" if unjudged else "")
+                + ". Peak disk acceleration, second shaft over default, |ratio - 1| median (largest) per "
+                "configuration: " + "; ".join(f"`{c}` {100 * m:.1f}% ({100 * x:.1f}%)" for c, (m, x) in change.items())
+                + (". The rotor's lowest whirl frequencies at the operating speed: "
+                   + ", ".join(f"{v:.2f}" for v in first[0]) + " Hz (default), "
+                   + ", ".join(f"{v:.2f}" for v in first[1]) + " Hz (second shaft)" if all(first) else "") + ".")
+    note = ("A threshold speed pins more than one number: a uniform shaft with the disk at mid-span chosen for "
+            "the same threshold keeps the rotor's low whirl frequencies within a few percent (above), so the "
+            "spectra barely move. The check shows that the verdicts do not rest on the shaft's diameter or mass; "
+            "it cannot show that they survive a machine with other low frequencies (another disk position, a "
+            "stepped shaft, other bearings), which this constraint does not explore.")
     if verdict != AGREES:
         note = ("The verdicts that changed rest on the shaft, whose dimensions the paper's lost Figure 3 held; "
-                "for those the reproduction cannot say whether the paper's claim holds for the paper's machine.")
+                "for those the reproduction cannot say whether the paper's claim holds for the paper's machine. "
+                + note)
     return Finding(key, src, claim, computed, verdict, note,
-                   numbers={"threshold_rpm": thr, "same": same, "changed": changed,
+                   numbers={"threshold_rpm": thr, "same": same, "changed": changed, "peak_change": change,
                             "verdicts": {k: (base[k].verdict, alt[k].verdict) for k in keys}},
                    effect=f"{len(same)} of {len(keys)} verdicts unchanged ({100 * share:.0f}%; needs "
                           f"{100 * c.min_effect:.0f}%), threshold {thr_text}")
