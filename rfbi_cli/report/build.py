@@ -109,7 +109,9 @@ def document(found: Sequence[fnd.Finding], runs: Mapping[str, StudyRun], figures
         Para(CITATION),
         Para("Verdicts: " + ", ".join(f"{counts[v]} {v}" for v in fnd.VERDICTS if counts[v])
              + (f" ({sum(1 for f in found if f.by_construction)} of the agreements by construction)"
-                if any(f.by_construction for f in found) else "") + "."))
+                if any(f.by_construction for f in found) else "")
+             + "".join(f"; `{f.key}` ({f.verdict}) is {fnd.CHECKS[f.key]}" for f in found if f.key in fnd.CHECKS)
+             + "."))
     doc.add(Heading("The paper's findings"))
     doc.add(Table(["finding", "where in the paper", "verdict", "effect size"],
                   [[f"`{f.key}` {f.title}", f.source, f.verdict,

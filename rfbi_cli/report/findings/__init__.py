@@ -22,7 +22,7 @@ from typing import Any
 from .base import *  # noqa: F401,F403 (the package's public names)
 from .base import (AGREES, ALL, DISAGREES, FIXED, ISOLATED, MACHINE_ISOLATED, MISSING, MU, PARTLY, PEAK, SLIP,  # noqa: F401
                    TITLES, TS, VERDICTS, Finding, all_some_none, ratio_between, ratio_to, trend_over_mu)
-from .criteria import BY_CONSTRUCTION, CRITERIA, Criterion  # noqa: F401
+from .criteria import BY_CONSTRUCTION, CHECKS, CRITERIA, Criterion  # noqa: F401
 from .friction import (PAPER_EXCEPTIONS, double_isolation_best_short, double_isolation_unnecessary,  # noqa: F401
                        exceedance_mechanism, exceedances, figure4_exceptions, fixed_dominant_peaks,
                        friction_influence_gradual, friction_lowers_machine_slip, friction_raises_acceleration,

@@ -197,3 +197,9 @@ BY_CONSTRUCTION = {
     "F10-threshold": "the default shaft's length was chosen so that the threshold speed of `rotor-structure-rfbi` "
                      "is the paper's 2150 rpm (docs/model.md section 2): this agreement is not a test of the model.",
 }
+
+#: Findings that check this reproduction rather than a claim of the paper (counted in the verdicts,
+#: and named so beside them).
+CHECKS = {
+    "F10-other-shaft": "a check of the agreement by construction of F10-threshold, not a claim of the paper",
+}
