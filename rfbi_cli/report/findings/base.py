@@ -115,7 +115,7 @@ TITLES = {
     "F10-threshold": "threshold speed about 2150 rpm (rotor-structure-RFBI)",
     "F10-same": "isolated thresholds almost those of fixed, except rotor-RFBI-structure-RFBI",
     "F11": "stable at 1200 rpm, unbounded at 2300 rpm",
-    "F10-other-shaft": "check: a second shaft with the same threshold leaves the friction findings' verdicts",
+    "F10-other-shaft": "check: a second shaft with the same threshold gives the friction findings the same verdicts",
 }
 
 #: Known reasons the model or the lost figures give for a difference, by key.
