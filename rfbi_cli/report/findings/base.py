@@ -21,6 +21,7 @@ TS = "building.period"
 MU = "isolators.machine.mu"
 PEAK = "peak_disk_acc_g"
 SLIP = "peak_slip_machine_m"
+MASS_RATIO = "building.total_mass_ratio"  # (m_bs + sum m_i) / m_R, the paper's Figure 6 abscissa
 
 from .criteria import (BY_CONSTRUCTION, CONSIDERABLE, CRITERIA, FLAT_SPREAD, IN_GENERAL, INSIGNIFICANT,  # noqa: F401
                        MATERIAL, NO_TREND, NUMBER_TOL, PROMINENCE, SAME_SPEED, SPEED_TOL, TREND)

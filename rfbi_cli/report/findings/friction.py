@@ -8,8 +8,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .base import (AGREES, ALL, CONSIDERABLE, DISAGREES, FIXED, FLAT_SPREAD, ISOLATED, MACHINE_ISOLATED, MATERIAL,
-                   MISSING, MU, NO_TREND, PARTLY, PEAK, PROMINENCE, SLIP, TREND, TS, Finding, _confs, _fmt_list,
+from .base import (AGREES, ALL, CONSIDERABLE, DISAGREES, FIXED, FLAT_SPREAD, ISOLATED, MACHINE_ISOLATED, MASS_RATIO,
+                   MATERIAL, MISSING, MU, NO_TREND, PARTLY, PEAK, PROMINENCE, SLIP, TREND, TS, Finding, _confs, _fmt_list,
                    _missing, _mus, _ok, _spearman, all_some_none, ratio_to, trend_over_mu)
 from .criteria import CRITERIA, IN_GENERAL, INSIGNIFICANT, LONG_PERIOD, RESIDUAL_SMALL_M, SLIP_SMALL_M
 
@@ -382,8 +382,7 @@ def _mass_trend(mass: pd.DataFrame | None) -> list[float]:
     machine-isolated curve (configuration x T_s x mu) of a mass-ratio table."""
     if mass is None or FIXED not in set(mass["configuration"]):
         return []
-    from .mass_ratio import X
-
+    X = MASS_RATIO
     rho = []
     for c in _confs(mass, MACHINE_ISOLATED):
         r = ratio_to(mass, c, FIXED, on=(TS, MU, X)).rename("ratio").reset_index()

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .base import (AGREES, DISAGREES, FIXED, FLAT_SPREAD, INSIGNIFICANT, ISOLATED, MATERIAL, MU, PARTLY, PEAK,
+from .base import (AGREES, DISAGREES, FIXED, FLAT_SPREAD, INSIGNIFICANT, ISOLATED, MASS_RATIO, MATERIAL, MU, PARTLY, PEAK,
                    PROMINENCE, TS, Finding, _missing, _ok, all_some_none)
 from .friction import _prominent_peaks
 
-X = "building.total_mass_ratio"
+X = MASS_RATIO
 
 
 #: The mass ratio above which the building is "heavy" (the machine a light component).
