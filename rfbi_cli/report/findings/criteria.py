@@ -175,7 +175,11 @@ _ALL = [
                           "the verdict they get with the default shaft (each computed from the friction table and the "
                           "rotor's frequencies alone); partly from 50%; disagrees below, or when the threshold is "
                           f"more than {100 * SPEED_TOL:.0f}% off (then it is not the same threshold).",
-       min_effect=0.8, tolerance=SPEED_TOL),
+       min_effect=0.8, tolerance=SPEED_TOL,
+       secondary="added after the friction comparison was seen, before these runs: the mass-ratio, shaft and bearing "
+                 "studies rerun with the second shaft (`other_shaft_<study>`, derived by the report), and every "
+                 "finding that reads only those tables, the friction table and the rotor's frequencies compared "
+                 "the same way; the share that keeps its verdict is printed, not part of the verdict"),
     _c("C4", "agrees when every configuration has a threshold speed, none survives the bearings' stiffness "
              "symmetrised, and the time response is bounded below and unbounded above the threshold; partly for "
              "some of these; disagrees for none."),
