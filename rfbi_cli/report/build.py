@@ -17,8 +17,8 @@ from .. import __version__
 from . import findings as fnd
 from .document import Bullets, Document, Heading, Image, Para, Table, to_html, to_markdown
 from .figures import FigureRef, eigen_figures, study_figures
-from .collect import (Log, StudyRun, run_eigen_set, run_stability_set, run_studies, shaft_checks, study_files,
-                      study_overrides)
+from .collect import (OTHER_SHAFT, OTHER_SHAFT_RERUNS, Log, StudyRun, run_eigen_set, run_stability_set, run_studies,
+                      shaft_checks, study_files, study_overrides)
 
 TITLE = "Seismic response of rotating machine-structure-RFBI systems: the paper reproduced"
 #: The paper's threshold speed (Figures 10-11) [rpm].
@@ -75,8 +75,10 @@ def build_report(studies: Path, out: Path, *, results_dir: Path, rpm: np.ndarray
     tables: dict[str, Any] = {name: r.frame for name, r in runs.items()}
     tables.update(eigen=eigen, eigen_symmetric=symmetric, stability=stability)
     tables["rotor_modes"] = shaft_checks(rpm)
-    if "other_shaft" in runs:
-        tables["other_shaft_modes"] = shaft_checks(rpm, study_overrides(runs["other_shaft"]))
+    if OTHER_SHAFT in runs:
+        tables["other_shaft_modes"] = shaft_checks(rpm, study_overrides(runs[OTHER_SHAFT]))
+        tables["other_shaft_pairs"] = {n: (tables[n], tables[f"{OTHER_SHAFT}_{n}"]) for n in OTHER_SHAFT_RERUNS
+                                       if n in tables and f"{OTHER_SHAFT}_{n}" in tables}
     found = fnd.compute_findings(tables)
     out.mkdir(parents=True, exist_ok=True)
     if log:
@@ -133,12 +135,17 @@ def document(found: Sequence[fnd.Finding], runs: Mapping[str, StudyRun], figures
     if other:
         doc.add(Heading("The friction study with a second shaft of the same threshold"))
         doc.add(Para("`studies/other_shaft.yaml`: the friction study's grid with a shaft 0.30 m across and 2.945 m "
-                     "long, its length chosen, like the default's, for the paper's threshold speed. Each finding is "
-                     "computed from the friction table and the rotor's frequencies alone, for either shaft (so a "
-                     "finding that also reads other studies may differ from its verdict above); the share that keeps "
-                     "its verdict is the verdict of `F10-other-shaft`."))
-        doc.add(Table(["finding", "verdict (default shaft)", "verdict (second shaft)"],
-                      [[f"`{k}`", a, b] for k, (a, b) in other.numbers["verdicts"].items()]))
+                     "long, its length chosen, like the default's, for the paper's threshold speed. Each counted "
+                     "finding is computed from the friction table and the rotor's frequencies alone, for either shaft "
+                     "(so a finding that also reads other studies may differ from its verdict above); the share that "
+                     "keeps its verdict is the verdict of `F10-other-shaft`. The rows not counted come from the "
+                     "mass-ratio, shaft and bearing studies rerun with the second shaft (`other_shaft_<study>`, "
+                     "written by the report into the results' `supplementary/`): a secondary reading. The eigen and "
+                     "speed findings are not rerun with the second shaft."))
+        doc.add(Table(["finding", "verdict (default shaft)", "verdict (second shaft)", "counted in F10-other-shaft"],
+                      [[f"`{k}`", a, b, "yes"] for k, (a, b) in other.numbers["verdicts"].items()]
+                      + [[f"`{k}`", a, b, "no (secondary: the other studies rerun)"]
+                         for k, (a, b) in other.numbers.get("secondary_verdicts", {}).items()]))
     doc.add(Heading("Figures"))
     for ref in figures:
         doc.add(Image(ref.file, ref.caption))

@@ -23,6 +23,12 @@ CONSTANT_COLUMNS = ("isolators.machine.mu", "isolators.building.mu", "building.p
 #: text). None today: the shipped studies run the paper's own cases.
 SUPPLEMENTARY: dict[str, str] = {}
 
+#: Shipped studies the report reruns with the shaft of the ``other_shaft`` study (its ``set``
+#: merged into theirs), as supplementary studies named ``other_shaft_<name>``: the secondary
+#: reading of the finding F10-other-shaft.
+OTHER_SHAFT_RERUNS = ("mass_ratio", "shaft_flexibility", "bearing_damping", "bearing_rigidity")
+OTHER_SHAFT = "other_shaft"
+
 Log = Callable[[str], None] | None
 
 if TYPE_CHECKING:
@@ -90,7 +96,7 @@ def run_studies(files: Sequence[Path], results_dir: Path, *, executor: str = "pr
 
     studies = [(load_study(f), False) for f in files]  # every file checked before anything runs
     supp_dir = results_dir / "supplementary"
-    for name, text in SUPPLEMENTARY.items():
+    for name, text in {**SUPPLEMENTARY, **other_shaft_reruns([s for s, _ in studies])}.items():
         path = supp_dir / f"{name}.yaml"
         if not path.exists() or path.read_text() != text:
             supp_dir.mkdir(parents=True, exist_ok=True)
@@ -109,6 +115,29 @@ def run_studies(files: Sequence[Path], results_dir: Path, *, executor: str = "pr
         runs[study.name] = StudyRun(study.name, study.path, out, frame, store.metadata(), s,
                                     frame["status"].value_counts().to_dict(), supp)
     return runs, False
+
+
+def other_shaft_reruns(studies: Sequence[Any]) -> dict[str, str]:
+    """The texts of the studies of :data:`OTHER_SHAFT_RERUNS` with the ``set`` of the
+    ``other_shaft`` study merged into theirs, named ``other_shaft_<name>`` (none without
+    ``other_shaft``)."""
+    import yaml
+
+    by_name = {s.name: s for s in studies}
+    if OTHER_SHAFT not in by_name:
+        return {}
+    shaft = dict(by_name[OTHER_SHAFT].spec.set)
+    out = {}
+    for name in OTHER_SHAFT_RERUNS:
+        if name not in by_name:
+            continue
+        data = yaml.safe_load(by_name[name].text)
+        data["name"] = f"{OTHER_SHAFT}_{name}"
+        data["description"] = f"{data.get('description', name)}; the second shaft of the same threshold"
+        data["set"] = {**(data.get("set") or {}), **shaft}
+        out[data["name"]] = (f"# Written by rfbi report: studies/{by_name[name].path.name} with the shaft of "
+                             f"studies/{by_name[OTHER_SHAFT].path.name}.\n" + yaml.safe_dump(data, sort_keys=False))
+    return out
 
 
 def _symmetric(model: Any) -> Any:

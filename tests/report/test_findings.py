@@ -339,6 +339,13 @@ def test_the_other_shaft_compares_like_with_like():
     assert f.verdict == fnd.PARTLY and f.numbers["changed"]                 # 7 of 13 kept
     assert "F10-other-shaft" not in f.numbers["verdicts"]                   # it does not judge itself
     assert fnd.other_shaft_check(friction_frame(), None, SHAFT, SHAFT).verdict == fnd.MISSING
+    # the other studies rerun: a secondary reading, never the verdict
+    flat, humped = mass_frame(False), mass_frame(True)
+    same = fnd.other_shaft_check(friction_frame(), friction_frame(), SHAFT, SHAFT, {"mass_ratio": (flat, flat)})
+    moved = fnd.other_shaft_check(friction_frame(), friction_frame(), SHAFT, SHAFT, {"mass_ratio": (flat, humped)})
+    assert same.verdict == moved.verdict == fnd.AGREES
+    assert "C2" in same.numbers["secondary_verdicts"] and "`C2` agrees -> " not in same.secondary
+    assert "`C2` agrees -> " in moved.secondary and "F10-threshold" not in moved.numbers["secondary_verdicts"]
 
 
 def test_every_finding_can_say_which_is_more_plausible():

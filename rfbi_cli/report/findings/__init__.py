@@ -67,7 +67,7 @@ FINDINGS: list[tuple[Callable[..., Finding], tuple[str, ...]]] = [
     (bearing_rigidity_insignificant, ("bearing_rigidity",)),
     (instability_cause, ("eigen", "eigen_symmetric", "speed")),
     (threshold_speed, ("eigen",)),
-    (other_shaft_check, ("friction", "other_shaft", "rotor_modes", "other_shaft_modes")),
+    (other_shaft_check, ("friction", "other_shaft", "rotor_modes", "other_shaft_modes", "other_shaft_pairs")),
     (thresholds_like_fixed, ("eigen", "stability")),
     (speed_histories, ("speed", "eigen")),
 ]

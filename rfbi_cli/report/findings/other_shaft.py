@@ -22,13 +22,7 @@ def friction_verdicts(findings: Sequence[tuple[FindingFn, tuple[str, ...]]], fri
     """Every finding whose first table is the friction study's, from ``friction`` and the rotor's
     frequencies (``rotor_modes``) alone: the other tables it reads are left out, the same way for
     either shaft."""
-    given = {"friction": friction, "rotor_modes": rotor}
-    out = {}
-    for fn, needs in findings:
-        if needs and needs[0] == "friction" and fn is not other_shaft_check:
-            f = fn(*(given.get(n) for n in needs))
-            out[f.key] = f
-    return out
+    return verdicts_with(findings, {"friction": friction, "rotor_modes": rotor})
 
 
 def peak_change(friction: pd.DataFrame, other: pd.DataFrame) -> dict[str, tuple[float, float]]:
@@ -45,8 +39,28 @@ def peak_change(friction: pd.DataFrame, other: pd.DataFrame) -> dict[str, tuple[
     return out
 
 
+#: Tables no finding of the check may read: those of the eigen and speed analyses, which are not
+#: rerun with the second shaft.
+NOT_RERUN = ("eigen", "eigen_symmetric", "stability", "speed")
+
+
+def verdicts_with(findings: Sequence[tuple[FindingFn, tuple[str, ...]]], given: Mapping[str, Any],
+                  skip: Sequence[str] = ()) -> dict[str, Finding]:
+    """Every finding (but this check and the keys in ``skip``) whose first table is in ``given``
+    and which reads no table of :data:`NOT_RERUN`, computed from ``given`` (others left out)."""
+    out = {}
+    for fn, needs in findings:
+        if fn is other_shaft_check or not needs or needs[0] not in given or set(needs) & set(NOT_RERUN):
+            continue
+        f = fn(*(given.get(n) for n in needs))
+        if f.key not in skip:
+            out[f.key] = f
+    return out
+
+
 def other_shaft_check(friction: pd.DataFrame | None, other: pd.DataFrame | None,
                       rotor: Mapping[str, Any] | None = None, other_checks: Mapping[str, Any] | None = None,
+                      pairs: Mapping[str, tuple[pd.DataFrame, pd.DataFrame]] | None = None,
                       findings: Sequence[tuple[FindingFn, tuple[str, ...]]] | None = None) -> Finding:
     """The default shaft was chosen to give the paper's threshold; a second shaft chosen the same
     way gives the friction study's findings the same verdicts (or not).
@@ -58,6 +72,9 @@ def other_shaft_check(friction: pd.DataFrame | None, other: pd.DataFrame | None,
     rotor, other_checks : mapping
         :func:`~rfbi_cli.report.collect.shaft_checks` of the default and of the second shaft
         (``threshold_rpm``, ``frequencies_hz``).
+    pairs : mapping, optional
+        Study name -> (its table, the table of its rerun with the second shaft): the other
+        findings, compared the same way, are the secondary reading.
     findings : sequence, optional
         The findings registry (default :data:`rfbi_cli.report.findings.FINDINGS`).
     """
@@ -97,6 +114,20 @@ def other_shaft_check(friction: pd.DataFrame | None, other: pd.DataFrame | None,
                 + (". The rotor's lowest whirl frequencies at the operating speed: "
                    + ", ".join(f"{v:.2f}" for v in first[0]) + " Hz (default), "
                    + ", ".join(f"{v:.2f}" for v in first[1]) + " Hz (second shaft)" if all(first) else "") + ".")
+    secondary, more = "", {}
+    if pairs:
+        given_a = {"friction": friction, "rotor_modes": rotor, **{n: a for n, (a, _) in pairs.items()}}
+        given_b = {"friction": other, "rotor_modes": other_checks, **{n: b for n, (_, b) in pairs.items()}}
+        sa = verdicts_with(findings, given_a, skip=keys)
+        sb = verdicts_with(findings, given_b, skip=keys)
+        more = {k: (sa[k].verdict, sb[k].verdict) for k in sa
+                if k in sb and (sa[k].verdict != MISSING or sb[k].verdict != MISSING)}
+        kept = [k for k, (a, b) in more.items() if a == b]
+        if more:
+            secondary = (f"with the {', '.join(sorted(pairs))} studies rerun with the second shaft, {len(kept)} of "
+                         f"{len(more)} more findings keep their verdict"
+                         + ("; changed: " + "; ".join(f"`{k}` {a} -> {b}" for k, (a, b) in more.items() if a != b)
+                            if len(kept) < len(more) else ""))
     note = ("A threshold speed pins more than one number: a uniform shaft with the disk at mid-span chosen for "
             "the same threshold keeps the rotor's low whirl frequencies within a few percent (above), so the "
             "spectra barely move. The check shows that the verdicts do not rest on the shaft's diameter or mass; "
@@ -108,6 +139,8 @@ def other_shaft_check(friction: pd.DataFrame | None, other: pd.DataFrame | None,
                 + note)
     return Finding(key, src, claim, computed, verdict, note,
                    numbers={"threshold_rpm": thr, "same": same, "changed": changed, "peak_change": change,
-                            "verdicts": {k: (base[k].verdict, alt[k].verdict) for k in keys}},
+                            "verdicts": {k: (base[k].verdict, alt[k].verdict) for k in keys},
+                            "secondary_verdicts": more},
+                   secondary=secondary,
                    effect=f"{len(same)} of {len(keys)} verdicts unchanged ({100 * share:.0f}%; needs "
                           f"{100 * c.min_effect:.0f}%), threshold {thr_text}")
