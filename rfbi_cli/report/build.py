@@ -165,9 +165,38 @@ def document(found: Sequence[fnd.Finding], runs: Mapping[str, StudyRun], figures
     if "friction" in runs:
         doc.add(Heading("Peak disk acceleration [g] of the friction study at four periods", 3),
                 peak_table(runs["friction"].frame))
+    rows_table = linear_rows_table(runs)
+    if rows_table.rows:
+        doc.add(Heading("Rows linearly unstable at the operating speed, and rows with journal contact", 3),
+                Para("Per study and configuration: the rows whose linearised coupled system is unstable at the "
+                     "running speed (`linear_stable` false; its largest real part `linear_max_real_1_s`), and those "
+                     "whose journal went beyond one bearing clearance (`journal_contact`), where the linear bearing "
+                     "coefficients are not valid. A finding built on such rows reads a response that would grow "
+                     "without the record's end, or one the bearing model does not cover."),
+                rows_table)
     doc.add(Heading("Run metadata"))
     doc.add(*metadata_blocks(runs, eigen_info, results_dir))
     return doc
+
+
+def linear_rows_table(runs: Mapping[str, StudyRun]) -> Table:
+    """Rows not linearly stable at the operating speed, or in journal contact, per study and
+    configuration (only the groups that have any)."""
+    rows = []
+    for name, run in runs.items():
+        f = run.frame
+        if "linear_stable" not in f.columns:
+            continue
+        contact = f["journal_contact"].fillna(False).astype(bool) if "journal_contact" in f.columns else None
+        for conf, g in f.groupby("configuration", sort=False):
+            unstable = ~g["linear_stable"].fillna(True).astype(bool)
+            touch = int(contact.loc[g.index].sum()) if contact is not None else 0
+            if unstable.any() or touch:
+                worst = float(g.loc[unstable, "linear_max_real_1_s"].max()) if unstable.any() else float("nan")
+                rows.append([f"`{name}`", f"`{conf}`", f"{int(unstable.sum())} of {len(g)}",
+                             f"{worst:.4g}" if unstable.any() else "-", f"{touch}"])
+    return Table(["study", "configuration", "linearly unstable rows", "largest real part [1/s]",
+                  "rows with journal contact"], rows)
 
 
 #: The paper and the closest related work (the OCR copy of the paper has no journal or author line).

@@ -309,3 +309,17 @@ def test_the_critical_speed_table_leaves_out_building_modes():
     crit = [CriticalSpeed(836.0, 5, 13.9, "forward", 0.01), CriticalSpeed(1159.0, 6, 19.3, "backward", 0.98)]
     table = critical_table({"rotor-structure-rfbi": SimpleNamespace(critical_speeds=crit)})
     assert table.rows == [["`rotor-structure-rfbi`", "1159 (B, mode 6)"]]
+
+
+def test_rows_unstable_or_in_contact_are_listed_per_study():
+    from types import SimpleNamespace
+
+    from rfbi_cli.report.build import linear_rows_table
+
+    flex = pd.DataFrame({"configuration": ["fixed", "fixed", "fixed", "rotor-structure-rfbi"],
+                         "linear_stable": [False, True, False, True],
+                         "linear_max_real_1_s": [0.002, -1.0, 0.007, -0.5],
+                         "journal_contact": [False, False, True, False]})
+    calm = flex.assign(linear_stable=True, journal_contact=False)
+    table = linear_rows_table({"shaft": SimpleNamespace(frame=flex), "calm": SimpleNamespace(frame=calm)})
+    assert table.rows == [["`shaft`", "`fixed`", "2 of 3", "0.007", "1"]]
