@@ -17,7 +17,8 @@ from .. import __version__
 from . import findings as fnd
 from .document import Bullets, Document, Heading, Image, Para, Table, to_html, to_markdown
 from .figures import FigureRef, eigen_figures, study_figures
-from .collect import Log, StudyRun, run_eigen_set, run_stability_set, run_studies, study_files
+from .collect import (OTHER_SHAFT, OTHER_SHAFT_RERUNS, Log, StudyRun, run_eigen_set, run_stability_set, run_studies,
+                      shaft_checks, study_files, study_overrides)
 
 TITLE = "Seismic response of rotating machine-structure-RFBI systems: the paper reproduced"
 #: The paper's threshold speed (Figures 10-11) [rpm].
@@ -73,6 +74,11 @@ def build_report(studies: Path, out: Path, *, results_dir: Path, rpm: np.ndarray
     stability = run_stability_set(results_dir, rpm, log, time_check)
     tables: dict[str, Any] = {name: r.frame for name, r in runs.items()}
     tables.update(eigen=eigen, eigen_symmetric=symmetric, stability=stability)
+    tables["rotor_modes"] = shaft_checks(rpm)
+    if OTHER_SHAFT in runs:
+        tables["other_shaft_modes"] = shaft_checks(rpm, study_overrides(runs[OTHER_SHAFT]))
+        tables["other_shaft_pairs"] = {n: (tables[n], tables[f"{OTHER_SHAFT}_{n}"]) for n in OTHER_SHAFT_RERUNS
+                                       if n in tables and f"{OTHER_SHAFT}_{n}" in tables}
     found = fnd.compute_findings(tables)
     out.mkdir(parents=True, exist_ok=True)
     if log:
@@ -105,7 +111,9 @@ def document(found: Sequence[fnd.Finding], runs: Mapping[str, StudyRun], figures
         Para(CITATION),
         Para("Verdicts: " + ", ".join(f"{counts[v]} {v}" for v in fnd.VERDICTS if counts[v])
              + (f" ({sum(1 for f in found if f.by_construction)} of the agreements by construction)"
-                if any(f.by_construction for f in found) else "") + "."))
+                if any(f.by_construction for f in found) else "")
+             + "".join(f"; `{f.key}` ({f.verdict}) is {fnd.CHECKS[f.key]}" for f in found if f.key in fnd.CHECKS)
+             + "."))
     doc.add(Heading("The paper's findings"))
     doc.add(Table(["finding", "where in the paper", "verdict", "effect size"],
                   [[f"`{f.key}` {f.title}", f.source, f.verdict,
@@ -123,6 +131,21 @@ def document(found: Sequence[fnd.Finding], runs: Mapping[str, StudyRun], figures
         doc.add(Table(["finding", "verdict (T_s bare)", "verdict (T_s loaded)", "effect size (loaded)"],
                       [[f"`{b.key}` {b.title}", b.verdict, l_.verdict, l_.effect or "-"]
                        for b, l_ in zip([f for f in found if f.key in MASS_KEYS], mass_findings(loaded["mass_ratio_loaded"]))]))
+    other = next((f for f in found if f.key == "F10-other-shaft" and f.numbers.get("verdicts")), None)
+    if other:
+        doc.add(Heading("The friction study with a second shaft of the same threshold"))
+        doc.add(Para("`studies/other_shaft.yaml`: the friction study's grid with a shaft 0.30 m across and 2.945 m "
+                     "long, its length chosen, like the default's, for the paper's threshold speed. Each counted "
+                     "finding is computed from the friction table and the rotor's frequencies alone, for either shaft "
+                     "(so a finding that also reads other studies may differ from its verdict above); the share that "
+                     "keeps its verdict is the verdict of `F10-other-shaft`. The rows not counted come from the "
+                     "mass-ratio, shaft and bearing studies rerun with the second shaft (`other_shaft_<study>`, "
+                     "written by the report into the results' `supplementary/`): a secondary reading. The eigen and "
+                     "speed findings are not rerun with the second shaft."))
+        doc.add(Table(["finding", "verdict (default shaft)", "verdict (second shaft)", "counted in F10-other-shaft"],
+                      [[f"`{k}`", a, b, "yes"] for k, (a, b) in other.numbers["verdicts"].items()]
+                      + [[f"`{k}`", a, b, "no (secondary: the other studies rerun)"]
+                         for k, (a, b) in other.numbers.get("secondary_verdicts", {}).items()]))
     doc.add(Heading("Figures"))
     for ref in figures:
         doc.add(Image(ref.file, ref.caption))
@@ -142,9 +165,38 @@ def document(found: Sequence[fnd.Finding], runs: Mapping[str, StudyRun], figures
     if "friction" in runs:
         doc.add(Heading("Peak disk acceleration [g] of the friction study at four periods", 3),
                 peak_table(runs["friction"].frame))
+    rows_table = linear_rows_table(runs)
+    if rows_table.rows:
+        doc.add(Heading("Rows linearly unstable at the operating speed, and rows with journal contact", 3),
+                Para("Per study and configuration: the rows whose linearised coupled system is unstable at the "
+                     "running speed (`linear_stable` false; its largest real part `linear_max_real_1_s`), and those "
+                     "whose journal went beyond one bearing clearance (`journal_contact`), where the linear bearing "
+                     "coefficients are not valid. A finding built on such rows reads a response that would grow "
+                     "without the record's end, or one the bearing model does not cover."),
+                rows_table)
     doc.add(Heading("Run metadata"))
     doc.add(*metadata_blocks(runs, eigen_info, results_dir))
     return doc
+
+
+def linear_rows_table(runs: Mapping[str, StudyRun]) -> Table:
+    """Rows not linearly stable at the operating speed, or in journal contact, per study and
+    configuration (only the groups that have any)."""
+    rows = []
+    for name, run in runs.items():
+        f = run.frame
+        if "linear_stable" not in f.columns:
+            continue
+        contact = f["journal_contact"].fillna(False).astype(bool) if "journal_contact" in f.columns else None
+        for conf, g in f.groupby("configuration", sort=False):
+            unstable = ~g["linear_stable"].fillna(True).astype(bool)
+            touch = int(contact.loc[g.index].sum()) if contact is not None else 0
+            if unstable.any() or touch:
+                worst = float(g.loc[unstable, "linear_max_real_1_s"].max()) if unstable.any() else float("nan")
+                rows.append([f"`{name}`", f"`{conf}`", f"{int(unstable.sum())} of {len(g)}",
+                             f"{worst:.4g}" if unstable.any() else "-", f"{touch}"])
+    return Table(["study", "configuration", "linearly unstable rows", "largest real part [1/s]",
+                  "rows with journal contact"], rows)
 
 
 #: The paper and the closest related work (the OCR copy of the paper has no journal or author line).

@@ -23,6 +23,12 @@ CONSTANT_COLUMNS = ("isolators.machine.mu", "isolators.building.mu", "building.p
 #: text). None today: the shipped studies run the paper's own cases.
 SUPPLEMENTARY: dict[str, str] = {}
 
+#: Shipped studies the report reruns with the shaft of the ``other_shaft`` study (its ``set``
+#: merged into theirs), as supplementary studies named ``other_shaft_<name>``: the secondary
+#: reading of the finding F10-other-shaft.
+OTHER_SHAFT_RERUNS = ("mass_ratio", "shaft_flexibility", "bearing_damping", "bearing_rigidity")
+OTHER_SHAFT = "other_shaft"
+
 Log = Callable[[str], None] | None
 
 if TYPE_CHECKING:
@@ -90,7 +96,7 @@ def run_studies(files: Sequence[Path], results_dir: Path, *, executor: str = "pr
 
     studies = [(load_study(f), False) for f in files]  # every file checked before anything runs
     supp_dir = results_dir / "supplementary"
-    for name, text in SUPPLEMENTARY.items():
+    for name, text in {**SUPPLEMENTARY, **other_shaft_reruns([s for s, _ in studies])}.items():
         path = supp_dir / f"{name}.yaml"
         if not path.exists() or path.read_text() != text:
             supp_dir.mkdir(parents=True, exist_ok=True)
@@ -109,6 +115,29 @@ def run_studies(files: Sequence[Path], results_dir: Path, *, executor: str = "pr
         runs[study.name] = StudyRun(study.name, study.path, out, frame, store.metadata(), s,
                                     frame["status"].value_counts().to_dict(), supp)
     return runs, False
+
+
+def other_shaft_reruns(studies: Sequence[Any]) -> dict[str, str]:
+    """The texts of the studies of :data:`OTHER_SHAFT_RERUNS` with the ``set`` of the
+    ``other_shaft`` study merged into theirs, named ``other_shaft_<name>`` (none without
+    ``other_shaft``)."""
+    import yaml
+
+    by_name = {s.name: s for s in studies}
+    if OTHER_SHAFT not in by_name:
+        return {}
+    shaft = dict(by_name[OTHER_SHAFT].spec.set)
+    out = {}
+    for name in OTHER_SHAFT_RERUNS:
+        if name not in by_name:
+            continue
+        data = yaml.safe_load(by_name[name].text)
+        data["name"] = f"{OTHER_SHAFT}_{name}"
+        data["description"] = f"{data.get('description', name)}; the second shaft of the same threshold"
+        data["set"] = {**(data.get("set") or {}), **shaft}
+        out[data["name"]] = (f"# Written by rfbi report: studies/{by_name[name].path.name} with the shaft of "
+                             f"studies/{by_name[OTHER_SHAFT].path.name}.\n" + yaml.safe_dump(data, sort_keys=False))
+    return out
 
 
 def _symmetric(model: Any) -> Any:
@@ -215,3 +244,43 @@ def run_stability_set(results_dir: Path, rpm: np.ndarray, log: Log = None,
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(out, indent=1, default=float))
     return out
+
+
+def shaft_checks(rpm: np.ndarray, overrides: Sequence[str] = ()) -> dict[str, Any]:
+    """What the findings need to know about a shaft: the threshold of ``rotor-structure-rfbi`` at
+    the Figure 10 case (linearised ``slide+``, the paper's) and the whirl frequencies of the
+    rotor on a rigid base at its operating speed (``machine.speed_rpm``).
+
+    Parameters
+    ----------
+    rpm : ndarray
+        Speeds of the threshold search [rpm].
+    overrides : sequence of str
+        ``KEY=VALUE`` overrides of the shaft (a study's ``set``), over :data:`EIGEN_SET`.
+
+    Returns
+    -------
+    dict
+        ``threshold_rpm`` (None when stable over ``rpm``), ``rpm`` (the operating speed),
+        ``frequencies_hz`` (the rotor's lowest eight whirl frequencies there, ascending,
+        overdamped modes left out), ``overrides``.
+    """
+    from ..case.eigen_analysis import analyse_case, eigen_model
+    from ..config import load_config
+    from ..threads import one_blas_thread
+
+    cfg = load_config([], list(EIGEN_SET) + list(overrides))
+    speed = float(cfg.machine.speed_rpm)
+    with one_blas_thread():
+        thr = analyse_case(cfg, eigen_model(cfg, "rotor-structure-rfbi"), rpm).threshold
+        rotor = analyse_case(cfg, eigen_model(cfg, "rotor"), np.array([speed]))
+    f = np.asarray(rotor.modes[0].damped_frequency_hz, float)
+    return {"threshold_rpm": thr.rpm, "rpm": speed, "frequencies_hz": sorted(float(v) for v in f[f > 0])[:8],
+            "overrides": list(overrides)}
+
+
+def study_overrides(run: StudyRun) -> list[str]:
+    """The ``set`` of a study's file as ``KEY=VALUE`` overrides."""
+    from ..study.spec import load_study
+
+    return [f"{k}={v}" for k, v in load_study(run.file).spec.set.items()]
