@@ -10,7 +10,9 @@ outputs. Each column has a name, an Arrow type (by its name: ``int64``, ``double
 - ``count``: a number of isolator phase changes;
 - ``flag``: a yes/no of the response (an isolator's uplift);
 - ``status``: what became of the run (``bounded``, ``status``, ``message``);
-- ``bookkeeping``: the row's keys and the solver's effort (steps, events, wall time).
+- ``bookkeeping``: the row's keys and the solver's effort (steps, events, wall time);
+- ``record``: the ground motion of a study with a suite (:data:`RECORD_COLUMNS`: which
+  record, its event, its scale factor, the scaled input's PGA), only in such a study's rows.
 
 The per-isolator columns are generated from :data:`~rfbi_cli.model.system.ISOLATOR_NAMES`
 (:func:`output_columns`). The units and labels also go into the Arrow field metadata of a
@@ -30,9 +32,9 @@ from .model.system import ISOLATOR_NAMES
 if TYPE_CHECKING:
     import pyarrow as pa
 
-Role = Literal["peak", "count", "flag", "status", "bookkeeping"]
+Role = Literal["peak", "count", "flag", "status", "bookkeeping", "record"]
 #: The roles a column may have (see the module docstring).
-ROLES: tuple[str, ...] = ("peak", "count", "flag", "status", "bookkeeping")
+ROLES: tuple[str, ...] = ("peak", "count", "flag", "status", "bookkeeping", "record")
 #: The Arrow types a column may have, by name.
 DTYPES: tuple[str, ...] = ("int64", "double", "bool", "string")
 #: Statuses of rows that hold a result (kept on resume, evaluated by gates); the others
@@ -115,6 +117,15 @@ KEY_COLUMNS: tuple[Column, ...] = (
     _column("unit_id", "string", "-", "unit id", "bookkeeping"),
 )
 
+#: The record axis of a study with a suite (``suite:``), after the row keys: only its rows
+#: have them (a study without a suite, and ``rfbi run``, keep the columns they had).
+RECORD_COLUMNS: tuple[Column, ...] = (
+    _column("record", "string", "-", "record", "record"),
+    _column("event", "string", "-", "event", "record"),
+    _column("scale_factor", "double", "-", "scale factor of the record", "record"),
+    _column("pga_g", "double", "g", "PGA of the scaled horizontal input", "record"),
+)
+
 #: Per-isolator quantities: quantity -> (name template, dtype, unit, label template, role);
 #: ``{iso}`` is the site's name, ``{sub}`` its subscript (:data:`SUBSCRIPTS`).
 _PER_ISOLATOR: Mapping[str, tuple[str, str, str, str, Role]] = MappingProxyType({
@@ -189,7 +200,9 @@ KEY_NAMES: tuple[str, ...] = tuple(c.name for c in KEY_COLUMNS)
 #: Outputs a sweep keeps whatever a study's ``outputs`` selects: what became of the run.
 ALWAYS_KEPT: tuple[str, ...] = tuple(c.name for c in OUTPUT_COLUMNS if c.role in ("status", "bookkeeping"))
 #: Every column of the schema by name (keys and outputs).
-COLUMNS: Mapping[str, Column] = MappingProxyType({c.name: c for c in KEY_COLUMNS + OUTPUT_COLUMNS})
+COLUMNS: Mapping[str, Column] = MappingProxyType({c.name: c for c in KEY_COLUMNS + RECORD_COLUMNS + OUTPUT_COLUMNS})
+#: The names of the record columns.
+RECORD_NAMES: tuple[str, ...] = tuple(c.name for c in RECORD_COLUMNS)
 #: Columns renamed so that every name carries its unit (after 0.1.0): old name -> new name. A
 #: table reader (``rfbi show``, ``rfbi plot``) still accepts the old name for one release,
 #: in either direction (an old table read with the new name).

@@ -80,6 +80,31 @@ def check_records(cfg: Config, base_dir: Path | None, seen: set) -> None:
         seen.add(key)
 
 
+#: Record lengths [s] by (record as given, base directory, units): read once per process.
+_LENGTHS: dict[tuple, float] = {}
+
+
+def window_length(cfg: Config, base_dir: Path | None) -> float | None:
+    """The seconds of input a run of ``cfg`` integrates: its window, cut short by the end
+    of its longest record (None for an input with no record and no duration). The
+    expected cost of a run (:func:`rfbi_cli.study.shard.unit_cost`) is proportional to it."""
+    exc = cfg.excitation
+    ends = []
+    for name in ("horizontal", "vertical"):
+        comp = getattr(exc, name)
+        if comp is None or comp.record is None:
+            continue
+        key = (comp.record, str(base_dir), comp.units)
+        if key not in _LENGTHS:
+            motion = load_record(_record_path(comp.record, base_dir), **({"units": comp.units} if comp.units else {}))
+            _LENGTHS[key] = float(motion.duration)
+        ends.append(_LENGTHS[key])
+    if not ends:
+        return exc.duration
+    left = max(0.0, max(ends) - exc.start)
+    return left if exc.duration is None else min(float(exc.duration), left)
+
+
 def make_excitation(cfg: Config, base_dir: Path | None = None) -> Excitation:
     """The ground input of ``cfg`` on one piecewise-linear grid (docs/model.md section 6)."""
     hor = _component(cfg, "horizontal", base_dir)

@@ -21,8 +21,11 @@ configuration                   factor  why
 ==============================  ======  ===========================================
 
 (measured on ``studies/friction.yaml``, 20 s of El Centro: mean solver times 0.11, 0.26,
-0.30 and 0.51 s per run, in the order of the table). A window of
-``excitation.duration: null`` (the whole record) counts as :data:`WHOLE_RECORD_S`. The
+0.30 and 0.51 s per run, in the order of the table). The window is the
+seconds a run integrates (``UnitTask.window_s``: ``excitation.duration`` cut short by the
+end of the record, so that the records of a suite run whole count by their own lengths and
+the long ones are dispatched first); a task without it counts ``excitation.duration``, and
+``null`` (the whole record) as :data:`WHOLE_RECORD_S`. The
 model ignores what a worker's caches save (runs sharing a building share its phase
 decompositions), so measured shard times spread more than the expected costs.
 """
@@ -79,7 +82,10 @@ def task_costs(tasks: Mapping[str, object]) -> dict[str, float]:
     """The expected cost of every unit of a plan (``unit id -> UnitTask``)."""
     out = {}
     for uid, task in tasks.items():
-        out[uid] = unit_cost(task.configuration, task.config.excitation.duration)  # type: ignore[attr-defined]
+        window = getattr(task, "window_s", None)
+        if window is None:
+            window = task.config.excitation.duration  # type: ignore[attr-defined]
+        out[uid] = unit_cost(task.configuration, window)  # type: ignore[attr-defined]
     return out
 
 

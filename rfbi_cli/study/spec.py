@@ -50,6 +50,7 @@ class StudySpec(BaseModel):
     max_cases: int | None = Field(None, ge=1, description=f"the most cases the sweep may expand to (a study over "
                                   f"{LARGE_STUDY:,} cases needs it, or --yes)")
     checks: Any = Field(None, description="design gates: a list of {max, min, where, name} (see rfbi_cli.study.gates)")
+    suite: Any = Field(None, description="records to run every case on, and their scaling (see rfbi_cli.study.suite)")
 
 
 @dataclass
@@ -69,6 +70,18 @@ class Study:
     base_data: dict = field(repr=False)
     base_prov: Provenance = field(repr=False)
     configs: list[Config] = field(default_factory=list, repr=False)
+    suite: Any = field(default=None, repr=False)  # a StudySuite (rfbi_cli.study.suite), or None
+
+    def overrides(self, case: Case) -> list[tuple[str, Any, int | None]]:
+        """The config overrides of one case, ``(key, value, line)``: its swept values, and
+        for the record axis (``record``) the record's components with their factors."""
+        out = []
+        for key, value in case.items():
+            if key == "record" and self.suite is not None:
+                out += [(k, v, self.suite.line) for k, v in self.suite.overrides[value].items()]
+            else:
+                out.append((key, value, self.param_line(key)))
+        return out
 
     @property
     def name(self) -> str:
@@ -127,8 +140,8 @@ class Study:
         src = str(self.path)
         for key, value in self.spec.set.items():
             _apply(data, prov, key, value, src, self.lines.get(("set", key)))
-        for key, value in case.items():
-            _apply(data, prov, key, value, src, self.param_line(key))
+        for key, value, line in self.overrides(case):
+            _apply(data, prov, key, _copy(value) if isinstance(value, dict) else value, src, line)
         return validate(data, prov, src)
 
 
@@ -144,13 +157,13 @@ def _fast_case_config(study: Study, case: Case, base: Config) -> Config | None:
     src = str(study.path)
     seen = study.__dict__.setdefault("_validated", {})  # (key, value) -> the value as validated
     try:
-        for key, value in case.items():
+        for key, value, line in study.overrides(case):
             path = _key_path(key)
             vkey = (key, _value_key(value))
             cfg = _override(cfg, path, value, seen.get(vkey, _UNSEEN))
             if vkey not in seen and not isinstance(value, (dict, list)):
                 seen[vkey] = getattr(_leaf_parent(cfg, path), path[-1])
-            where[path] = (src, study.param_line(key))
+            where[path] = (src, line)
     except (ValidationError, _NotAField):
         return None
     prov = Provenance(ChainMap(where, study.base_prov.where) if where else study.base_prov.where)  # type: ignore[arg-type]
@@ -282,8 +295,9 @@ def load_study(path: str | Path, *, yes: bool = False, progress: bool = False) -
         data = deep_merge(data, braw)
         for p, line in blines.items():
             prov.where[p] = (str(f), line)
+    suite = _suite(spec, src, lines, path, data, prov)
     expander = Expander(src, lines)
-    n = expander.count(spec.sweep) if spec.sweep is not None else 1
+    n = (expander.count(spec.sweep) if spec.sweep is not None else 1) * (len(suite.records) if suite else 1)
     if spec.max_cases is not None and n > spec.max_cases:
         raise InputError(f"the sweep expands to {n:,} cases, more than max_cases ({spec.max_cases:,})", src,
                          "max_cases", lines.get(("max_cases",)))
@@ -291,12 +305,14 @@ def load_study(path: str | Path, *, yes: bool = False, progress: bool = False) -
         raise InputError(f"the sweep expands to {n:,} cases (over {LARGE_STUDY:,}): confirm with --yes or "
                          f"'max_cases: {n}' in the study", src, "sweep", lines.get(("sweep",)))
     cases = expander.expand(spec.sweep) if spec.sweep is not None else [{}]
+    if suite is not None:
+        cases = _with_records(cases, suite, src, lines)
     twice = duplicate_cases(cases)
     if twice is not None:
         c = cases[twice[1]]
         raise InputError(f"cases {twice[0]} and {twice[1]} are the same ({', '.join(f'{k}={v}' for k, v in c.items())})",
                          src, "sweep", lines.get(("sweep",)))
-    study = Study(path, text, spec, lines, cases, data, prov)
+    study = Study(path, text, spec, lines, cases, data, prov, suite=suite)
     if spec.outputs is not None:
         import difflib
 
@@ -308,6 +324,34 @@ def load_study(path: str | Path, *, yes: bool = False, progress: bool = False) -
     _check_gates(study)
     study.configs = _case_configs(study, progress)  # every case checked before anything runs
     return study
+
+
+def _suite(spec: StudySpec, src: str, lines: dict, path: Path, data: dict, prov: Provenance):  # noqa: ANN202
+    """The study's suite resolved and scaled (:mod:`.suite`), or None; its window is the
+    ``excitation`` of the base files and ``set``."""
+    if spec.suite is None:
+        return None
+    from .suite import load_suite_of_study
+
+    data = _copy(data)
+    for key, value in spec.set.items():
+        _apply(data, Provenance(dict(prov.where)), key, value, src, lines.get(("set", key)))
+    for key in spec.set:
+        if any(key == k or key.startswith(k + ".") for k in ("excitation.horizontal", "excitation.vertical")):
+            raise InputError("a study with a suite takes its records from the suite: set no excitation.horizontal "
+                             "or excitation.vertical", src, f"set.{key}", lines.get(("set", key)))
+    return load_suite_of_study(spec.suite, src, lines, path.parent, data.get("excitation") or {})
+
+
+def _with_records(cases: list[Case], suite, src: str, lines: dict) -> list[Case]:  # noqa: ANN001
+    """Every case once per record of the suite (the record varying fastest)."""
+    from .suite import RECORD, SUITE_KEYS
+
+    for key in {k: None for case in cases for k in case}:
+        if key == RECORD or any(key == k or key.startswith(k + ".") for k in SUITE_KEYS):
+            raise InputError(f"a study with a suite sweeps its records itself: the sweep may not set {key!r}",
+                             src, "sweep", lines.get(("sweep",)))
+    return [{**case, RECORD: name} for case in cases for name in suite.names()]
 
 
 def _case_configs(study: Study, progress: bool) -> list[Config]:

@@ -23,11 +23,11 @@ from typing import Any
 import pyarrow as pa
 
 from .. import __version__
-from ..case.excitation import check_records
+from ..case.excitation import check_records, window_length
 from ..config import Config
 from ..errors import InputError, interrupt_code
 from ..io import metadata_json
-from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES, RESULT_STATUSES, arrow_fields
+from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES, RECORD_NAMES, RESULT_STATUSES, arrow_fields
 from .dispatch import ExecutorLost, check_executor_options, make_executor
 from .ids import UnitIds, case_id
 from .shard import shard_units, task_costs
@@ -126,18 +126,23 @@ def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> P
         cid = case_id(case)
         sent = _without_provenance(cfg)
         uids = ids.ids(cfg, confs, recs)
+        window = window_length(cfg, base_dir)
         for ci, conf in enumerate(confs):
             uid = uids[conf]
             if uid not in tasks:
                 tasks[uid] = UnitTask(
                     uid, conf, sent,
                     str(hist_dir / f"{uid}.parquet") if study.spec.histories else None,
-                    study.spec.time_limit, str(base_dir),
+                    study.spec.time_limit, str(base_dir), window,
                 )
             rows[uid].append({"case_index": i, "case_id": cid, "configuration": conf,
                               "configuration_index": ci, "unit_id": uid,
+                              **({} if study.suite is None else study.suite.row_values(case["record"])),
                               **{p: case.get(p) for p in params}})
     fields = arrow_fields(KEY_NAMES)
+    if study.suite is not None:  # the record axis: its columns after the keys (the parameter among them)
+        fields += arrow_fields(RECORD_NAMES)
+        params = [p for p in params if p not in RECORD_NAMES]
     for p in params:
         fields.append(pa.field(p, _param_type([c.get(p) for c in study.cases])))
     fields += arrow_fields(outputs)
@@ -196,9 +201,12 @@ def fingerprint(p: Plan) -> dict[str, Any]:
     resolved runs, its configurations, the package version and the records' checksums."""
     from ..digest import digest
 
-    return {"study_name": p.study.name, "study_file": str(p.study.path), "study_checksum": p.study.checksum,
-            "runs": digest(sorted(p.study_templates)), "configurations": list(p.study.spec.configurations),
-            "package_version": __version__, "records": p.records}
+    out = {"study_name": p.study.name, "study_file": str(p.study.path), "study_checksum": p.study.checksum,
+           "runs": digest(sorted(p.study_templates)), "configurations": list(p.study.spec.configurations),
+           "package_version": __version__, "records": p.records}
+    if p.study.suite is not None:  # (only then: the fingerprints of other studies stay as they were)
+        out["suite"] = digest(p.study.suite.metadata())
+    return out
 
 
 def metadata(p: Plan) -> dict[str, Any]:
@@ -215,6 +223,7 @@ def metadata(p: Plan) -> dict[str, Any]:
         "plan": {"rows": p.study_rows, "units": p.study_units, "cases": len(p.study.cases)},
         "fingerprint": fingerprint(p),
         "shard": None if p.shard is None else {"index": p.shard[0], "count": p.shard[1], "rows": p.row_keys()},
+        **({} if p.study.suite is None else {"suite": p.study.suite.metadata()}),
     }
 
 

@@ -39,6 +39,7 @@ class UnitTask:
     history_path: str | None = None
     time_limit: float = 600.0
     base_dir: str | None = None
+    window_s: float | None = None  # the seconds of input it integrates (its expected cost), when known
 
 
 #: Coupled systems (with their phase decompositions) this process has built, by what
