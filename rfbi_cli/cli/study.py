@@ -124,7 +124,7 @@ def show(
         Optional[list[str]],
         typer.Option("--where", metavar="KEY=VALUE", help="Keep rows with KEY=VALUE[,VALUE...] (repeatable), e.g. configuration=fixed."),
     ] = None,
-    stat: Annotated[str, typer.Option(metavar="max|min|median|mean", help="How the rows of one cell (the other parameters' values) are reduced.")] = "max",
+    stat: Annotated[str, typer.Option(metavar="STAT", help="How the rows of one cell (the other parameters' values, the records) are reduced: max, min, median, mean, or beta, p16, p84, design (lognormal and code statistics, as rfbi stats).")] = "max",
 ) -> None:
     """Summarise a results table: cases, failures, and a peak pivoted on two parameters.
 
@@ -158,3 +158,51 @@ def _sweep_checks(study: Study, summary: SweepSummary, out_dir: Path, *, allow_f
     if summary_json is not None:
         write_json(summary_json, sweep_payload(study, summary, checks.frame, checks.outcomes, checks.code))
     return checks.code
+
+
+@app.command(short_help="Statistics over the records of a suite: mean, median, beta, 16/84 %, max, design value.")
+def stats(
+    results: Annotated[Path, typer.Argument(metavar="RESULTS", help="A results directory written by rfbi sweep (a study with a suite).")],
+    out: Annotated[Optional[Path], typer.Option(metavar="FILE", help="The statistics table, .parquet or .csv (default: RESULTS-stats.parquet beside RESULTS).")] = None,
+    value: Annotated[str, typer.Option(metavar="COLUMN", help="The peak printed (the table holds every peak).")] = "peak_disk_acc_g",
+    where: Annotated[
+        Optional[list[str]],
+        typer.Option("--where", metavar="KEY=VALUE", help="Keep rows with KEY=VALUE[,VALUE...] first (repeatable)."),
+    ] = None,
+) -> None:
+    """Per parameter point and configuration, over the records: mean, lognormal median,
+    dispersion beta (std of ln), 16th/84th percentiles, max of every peak column, and the
+    design value (the mean with at least 7 records, else the max: EN 1998-1 4.3.3.4.3,
+    ASCE 7-10 16.1.4). One row per point and configuration, a column STAT:COLUMN each
+    (mean:peak_disk_acc_g), which `rfbi check --max mean:peak_disk_acc_g=0.35` bounds.
+
+    \b
+    Examples:
+      rfbi stats results/suite
+      rfbi stats results/suite --value peak_slip_machine_m --where configuration=rotor-rfbi-structure
+      rfbi stats results/suite --out suite-stats.csv
+    """
+    from ..paths import check_output_file
+    from ..study.select import apply_where, parse_where, require_column
+    from ..study.stats import record_statistics, stats_text
+    from ..study.store import ResultStore
+    from ..tables import write_table
+
+    target = out if out is not None else results.parent / f"{results.name}-stats.parquet"
+    check_output_file(target, "out", (".parquet", ".csv"))
+    store = ResultStore(results)
+    frame = store.read()
+    meta = store.metadata()
+    value = require_column(frame.columns, value, str(results), "value")
+    frame = apply_where(frame, parse_where(where), str(results))
+    params = list(meta.get("parameters") or [])
+    table = record_statistics(frame, params)
+    n = sorted(set(table["records"])) if len(table) else [0]
+    if "record" not in frame.columns:
+        typer.echo(f"rfbi: {results}: no record axis (a study without a suite): statistics of one row each", err=True)
+    typer.echo(f"study {meta.get('study_name')}: {len(table)} points x configurations, "
+               f"{'/'.join(str(k) for k in n)} record(s) each")
+    typer.echo(stats_text(table, value, params))
+    write_table(table, target, {"study_name": meta.get("study_name"), "results": str(results),
+                                "parameters": [p for p in params if p != "record"], "statistics_of": "record"})
+    typer.echo(f"wrote {target}")

@@ -22,7 +22,10 @@ def unit_suffix(column: str) -> str:
     >>> unit_suffix("peak_disk_acc_g"), unit_suffix("peak_journal_ratio")
     (' g', '')
     """
-    col = COLUMNS.get(column)
+    stat, _, plain = column.rpartition(":")
+    col = COLUMNS.get(plain)
+    if stat == "beta":  # a dispersion is dimensionless
+        return ""
     return "" if col is None or col.unit == "-" else f" {col.unit}"
 
 

@@ -157,6 +157,10 @@ def gates_from_options(maxes: Sequence[str], mins: Sequence[str], wheres: Sequen
     for bound, items in (("max", maxes), ("min", mins)):
         for item in items:
             col, value = parse_assignment(item, bound)
+            try:
+                split_statistic(col)
+            except InputError as err:
+                raise InputError(err.message, key=col, param=bound) from None
             gates.append(Gate(col, bound, parse_number(value, None, col, param=bound), where, None, None, bound))
     return gates
 
@@ -232,10 +236,14 @@ def gates_from_checks(checks: Any, source: str, lines: Mapping[tuple, int] | Non
                 raise fail(path + (bound,), f"expected a mapping COLUMN: VALUE, got {body!r}")
             for col, value in body.items():
                 cpath = path + (bound, col)
-                if columns is not None and col not in columns:
+                try:
+                    _, plain = split_statistic(str(col))
+                except InputError as err:
+                    raise fail(cpath, err.message) from None
+                if columns is not None and plain not in columns:
                     if where_values is not None and col in where_values:
                         raise fail(cpath, "expected a numeric output column (a peak), not a label or a parameter")
-                    raise fail(cpath, f"unknown column{_hint(str(col), columns)}")
+                    raise fail(cpath, f"unknown column{_hint(plain, columns)}")
                 limit = parse_number(value, source, ".".join(str(p) for p in cpath), line_of(cpath))
                 gates.append(Gate(str(col), bound, limit, where, name, source, None))
     return gates
@@ -311,6 +319,16 @@ def resolve(frame: pd.DataFrame, gates: Sequence[Gate], wheres: Sequence[str] = 
             raise InputError(f"no row has {col}={value}{hint}; its values are {shown}", key=col, param="where")
     numeric = numeric_columns(frame)
     for g in gates:
+        stat, plain = split_statistic(g.column)
+        if stat is not None:  # a statistic over the records (:mod:`.stats`): of a numeric column, per point
+            if plain not in numeric:
+                what = "is not numeric" if plain in frame.columns else f"is not in the table{_hint(plain, numeric)}"
+                raise InputError(f"statistic {stat} of column {plain!r}: the column {what}", g.source, g.column, param=g.param)
+            for col, _ in g.where:
+                if col == "record":
+                    raise InputError("a gate on a statistic over the records cannot select records (where record=...)",
+                                     g.source, g.column, param=g.param)
+            continue
         if g.column not in frame.columns:
             raise InputError(f"the table has no column {g.column!r}{_hint(g.column, numeric)}", g.source, g.column, param=g.param)
         if g.column not in numeric:
@@ -340,9 +358,36 @@ def _match(series: pd.Series, values: Sequence[Any], source: str | None, col: st
     return mask
 
 
+def split_statistic(column: str) -> tuple[str | None, str]:
+    """``STAT:COLUMN`` as ``(STAT, COLUMN)``, a plain column as ``(None, COLUMN)``; an unknown
+    statistic is an :class:`InputError` (:func:`rfbi_cli.study.stats.split`)."""
+    from .stats import split
+
+    return split(column)
+
+
 def evaluate(frame: pd.DataFrame, gates: Sequence[Gate], configurations: Sequence[str], parameters: Sequence[str],
              allow_failures: bool = False) -> list[Outcome]:
-    """Every gate on every configuration it selects (see the module docstring)."""
+    """Every gate on every configuration it selects (see the module docstring).
+
+    A gate on ``STAT:COLUMN`` is evaluated on the statistics over the records
+    (:func:`rfbi_cli.study.stats.record_statistics`): one row per point and configuration."""
+    plain = [g for g in gates if split_statistic(g.column)[0] is None]
+    out = _evaluate(frame, plain, configurations, parameters, allow_failures)
+    on_stats = [g for g in gates if g not in plain]
+    if on_stats:
+        from .stats import record_statistics, statistic_parameters
+
+        columns = list(dict.fromkeys(split_statistic(g.column)[1] for g in on_stats))
+        table = record_statistics(frame, parameters, columns)
+        done = _evaluate(table, on_stats, configurations, statistic_parameters(parameters), allow_failures)
+        order = {id(g): i for i, g in enumerate(gates)}
+        out = sorted(out + done, key=lambda o: order[id(o.gate)])
+    return out
+
+
+def _evaluate(frame: pd.DataFrame, gates: Sequence[Gate], configurations: Sequence[str], parameters: Sequence[str],
+              allow_failures: bool = False) -> list[Outcome]:
     confs = list(configurations) or [str(c) for c in pd.unique(frame["configuration"])]
     status = frame["status"].astype(str) if "status" in frame else pd.Series("ok", index=frame.index)
     out = []

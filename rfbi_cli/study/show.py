@@ -14,8 +14,9 @@ from ..outputs import COLUMNS
 from .select import apply_where, format_value, ordered, parse_where, require_column
 from .store import ResultStore
 
-#: How ``rfbi show`` reduces the rows that fall in one cell of its pivot (``--stat``).
-STATS: tuple[str, ...] = ("max", "min", "median", "mean")
+#: How ``rfbi show`` reduces the rows that fall in one cell of its pivot (``--stat``):
+#: pandas' own, and the lognormal and code statistics of ``rfbi stats`` (:mod:`.stats`).
+STATS: tuple[str, ...] = ("max", "min", "median", "mean", "beta", "p16", "p84", "design")
 
 
 def decimals(values: Sequence[float] | np.ndarray, significant: int = 4, most: int = 6) -> int:
@@ -78,7 +79,13 @@ def summary_text(results: Path, rows: str | None, columns: str | None, value: st
         lines.append(f"  {r['status']}: case {r['case_index']} {r['configuration']}: {r['message']}")
     filters = parse_where(where)
     frame = apply_where(frame, filters, src)
-    pivot = frame.pivot_table(index=rows, columns=columns, values=value, aggfunc=stat)
+    agg = stat
+    if stat in ("beta", "p16", "p84", "design"):
+        from .stats import statistic
+
+        def agg(x):  # noqa: ANN001, ANN202 - a cell's values
+            return statistic(x.to_numpy(dtype=float), stat)
+    pivot = frame.pivot_table(index=rows, columns=columns, values=value, aggfunc=agg)
     if columns == "configuration":
         order = [c for c in meta.get("configurations", []) if c in pivot.columns]
         pivot = pivot[order]
