@@ -1,7 +1,9 @@
 """``rfbi plot``: any peak against any swept parameter, as the paper's Figures 4-9.
 
 One panel per value of ``facet`` (by default per configuration); one curve per value of
-``hue``. With ``facet = configuration`` the reference configuration (``fixed``) gets no
+``hue``. A table with a record axis (a study with a suite) gets, per curve, the median over
+the records with a band from their 16th to their 84th percentile (lognormal, as ``rfbi
+stats``: :mod:`rfbi_cli.study.stats`), unless ``record`` is plotted itself (``--hue record``). With ``facet = configuration`` the reference configuration (``fixed``) gets no
 panel of its own: its curve is drawn, dashed, in every panel for comparison.
 """
 
@@ -88,10 +90,23 @@ def _colours(values: Sequence[Any]) -> dict[Any, Any]:
     return {v: cmap(i % 10) for i, v in enumerate(values)}
 
 
-def _curve(rows: pd.DataFrame, x: str, y: str) -> pd.Series:
-    """One value per x: the largest (the peak), NaN rows (failed cases) left out."""
+def _curve(rows: pd.DataFrame, x: str, y: str, band: bool = False) -> pd.Series:
+    """One value per x: the largest (the peak), or with ``band`` the median over the
+    records; NaN rows (failed cases) left out."""
     rows = rows[np.isfinite(rows[y].to_numpy(dtype=float))]
+    if band:
+        return _band(rows, x, y)["median"]
     return rows.groupby(x, sort=True)[y].max()
+
+
+def _band(rows: pd.DataFrame, x: str, y: str) -> pd.DataFrame:
+    """Per x, the median, 16th and 84th percentiles of ``y`` over the records."""
+    from ..study.stats import statistics
+
+    rows = rows[np.isfinite(rows[y].to_numpy(dtype=float))]
+    out = {v: {k: st[k] for k in ("median", "p16", "p84")}
+           for v, g in rows.groupby(x, sort=True) for st in [statistics(g[y].to_numpy(dtype=float))]}
+    return pd.DataFrame.from_dict(out, orient="index", columns=["median", "p16", "p84"])
 
 
 def results_figure(
@@ -148,6 +163,9 @@ def results_figure(
         raise InputError(f"expected a numeric output, got {y!r} ({frame[y].dtype})", source, param="y")
     used = {x, hue, facet}
     params = list(parameters or []) + (["configuration"] if "configuration" in frame.columns else [])
+    band = "record" in frame.columns and "record" not in used and frame["record"].nunique() > 1
+    if band:  # the records are what a curve's band is taken over
+        params = [p for p in params if p != "record"]
     _check_single_valued(frame, params, used, source)
     if frame.empty:
         raise InputError("no rows to plot", source)
@@ -160,6 +178,9 @@ def results_figure(
     hues: list[Any] = _ordered(frame[hue].dropna().unique()) if hue else [None]
     colours = _colours([h for h in hues if h is not None])
     labels = _hue_labels(frame, y, hue, hues, [p for p in params if p not in used and p != "configuration"])
+    if band:
+        n_rec = frame["record"].nunique()
+        labels = {h: f"{t}: median of {n_rec} records, 16-84 %" for h, t in labels.items()}
 
     n = len(panels)
     ncols = min(n, 3)
@@ -171,14 +192,18 @@ def results_figure(
     for ax, panel in zip(axes, panels):
         rows = frame if panel is None else frame[frame[facet] == panel]
         if ref_rows is not None:
-            _draw_reference(ax, ref_rows, x, y, hue, hues, colours, reference, labels)
+            _draw_reference(ax, ref_rows, x, y, hue, hues, colours, reference, labels, band)
         for h in hues:
             sub = rows if h is None else rows[rows[hue] == h]
-            curve = _curve(sub, x, y)
+            curve = _curve(sub, x, y, band)
             if curve.empty:
                 continue
-            ax.plot(curve.index, curve.to_numpy(), marker="o", ms=3, lw=1.4,
-                    color=colours.get(h, "tab:blue"), label=labels[h])
+            colour = colours.get(h, "tab:blue")
+            if band:
+                spread = _band(sub, x, y)
+                ax.fill_between(spread.index, spread["p16"].to_numpy(), spread["p84"].to_numpy(), color=colour,
+                                alpha=0.18, lw=0)
+            ax.plot(curve.index, curve.to_numpy(), marker="o", ms=3, lw=1.4, color=colour, label=labels[h])
         _mark_not_ok(ax, rows, x, y)
         if panel is not None:
             ax.set_title(panel if facet == "configuration" else value_label(facet, panel), fontsize=10)
@@ -213,8 +238,8 @@ def _hue_labels(frame: pd.DataFrame, y: str, hue: str | None, hues: list[Any], o
 
 
 def _draw_reference(ax, rows: pd.DataFrame, x: str, y: str, hue: str | None, hues: list[Any],
-                    colours: dict[Any, Any], reference: str, labels: Mapping[Any, str]) -> None:
-    curves = {h: _curve(rows if h is None else rows[rows[hue] == h], x, y) for h in hues}
+                    colours: dict[Any, Any], reference: str, labels: Mapping[Any, str], band: bool = False) -> None:
+    curves = {h: _curve(rows if h is None else rows[rows[hue] == h], x, y, band) for h in hues}
     curves = {h: c for h, c in curves.items() if not c.empty}
     if not curves:
         return
