@@ -111,6 +111,11 @@ def _horizontal(record: SuiteRecord, factor: float, start: float, duration: floa
     from .library import load_record
     from .record import MotionWarning
 
+    from ..errors import InputError
+
     with warnings.catch_warnings():  # the run itself warns about its window, once
         warnings.simplefilter("ignore", MotionWarning)
-        return load_record(record.horizontal, scale=factor, start=start, duration=duration, taper=taper)
+        try:
+            return load_record(record.horizontal, scale=factor, start=start, duration=duration, taper=taper)
+        except InputError as err:
+            raise InputError(f"record {record.name!r}: {err.message}", key=err.key) from None
