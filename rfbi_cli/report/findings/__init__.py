@@ -32,6 +32,7 @@ from .machine import (PAPER_FACTORS, bearing_damping_matters, bearing_rigidity_i
                       reduction_factors)
 from .mass_ratio import (mass_ratio_insignificant, period_comparisons, resonance_and_jump,  # noqa: F401
                          rotor_structure_rfbi_constant)
+from .suite import ranking_over_records  # noqa: F401
 from .speed import (PAPER_SAME_AS_FIXED, instability_cause, speed_histories, threshold_speed,  # noqa: F401
                     thresholds_like_fixed)
 
@@ -66,6 +67,7 @@ FINDINGS: list[tuple[Callable[..., Finding], tuple[str, ...]]] = [
     (threshold_speed, ("eigen",)),
     (thresholds_like_fixed, ("eigen", "stability")),
     (speed_histories, ("speed", "eigen")),
+    (ranking_over_records, ("suite",)),
 ]
 
 

@@ -174,3 +174,19 @@ BY_CONSTRUCTION = {
     "F10-threshold": "the default shaft's length was chosen so that the threshold speed of `rotor-structure-rfbi` "
                      "is the paper's 2150 rpm (docs/model.md section 2): this agreement is not a test of the model.",
 }
+
+# --------------------------------------------------------------------------- over records (issue 15)
+# The suite study (studies/suite.yaml): the friction study over records. Written, like the
+# others, before its results were read.
+MOST_RECORDS = 0.75    # "holds over records": for at least 75% of the records ...
+HALF_RECORDS = 0.5     # ... partly: for at least half of them
+_SUITE = [
+    _c("S-ranking", "the paper's ranking of the configurations by peak disk acceleration (Figure 4: the three "
+                    f"isolated systems below fixed, each median isolated/fixed ratio over T_s <= {LONG_PERIOD:g} s "
+                    f"and every mu at most {1 - MATERIAL:g}; and `rotor-rfbi-structure-rfbi` the lowest of the three, "
+                    f"by its median over T_s < {SHORT_PERIOD:g} s and every mu) is checked for each record and for the "
+                    "suite's mean (per point, over the records). Agrees when it holds for the mean and for at least "
+                    f"{100 * MOST_RECORDS:.0f}% of the records; partly when it holds for the mean or for at least "
+                    f"{100 * HALF_RECORDS:.0f}% of them; disagrees otherwise.", min_effect=MATERIAL),
+]
+CRITERIA.update({c.key: c for c in _SUITE})
