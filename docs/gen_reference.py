@@ -42,7 +42,7 @@ def config_keys_page() -> str:
 
 
 def output_columns_page() -> str:
-    from rfbi_cli.outputs import KEY_COLUMNS, OUTPUT_COLUMNS
+    from rfbi_cli.outputs import KEY_COLUMNS, OUTPUT_COLUMNS, RECORD_COLUMNS
 
     lines = [
         "# Output columns",
@@ -52,11 +52,13 @@ def output_columns_page() -> str:
         "per swept parameter (named by its config key, unit as in [config keys](config-keys.md)),",
         "then the outputs; `rfbi run --out` writes the outputs per configuration. The unit,",
         "label and role of each column are also in the Arrow field metadata of every part.",
+        "A study with a suite (`suite:`, see [ground motions](../ground-motions.md)) has the",
+        "record columns (role `record`) after the keys.",
         "",
         "| column | type | unit | meaning | role |",
         "|---|---|---|---|---|",
     ]
-    for c in KEY_COLUMNS + OUTPUT_COLUMNS:
+    for c in KEY_COLUMNS + RECORD_COLUMNS + OUTPUT_COLUMNS:
         lines.append(f"| `{_cell(c.name)}` | {_cell(c.dtype)} | {_cell(c.unit)} | {_cell(c.label)} | {_cell(c.role)} |")
     return "\n".join(lines) + "\n"
 

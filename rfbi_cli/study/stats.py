@@ -12,7 +12,7 @@ Per parameter point and configuration, over its records (the rows that differ on
 ``max``     the largest value
 ``design``  the code's design value: ``mean`` when at least :data:`DESIGN_MIN_RECORDS` (7)
             records have a value, else ``max`` (EN 1998-1:2004 4.3.3.4.3(3); ASCE 7-10
-            16.1.4 and 17.6.4.3: see docs/ground-motions.md)
+            16.1.4 and its Chapter 17: see docs/ground-motions.md)
 ==========  ===================================================================
 
 The lognormal statistics are those of :func:`rfbi_cli.motions.spectra.suite_statistics`
