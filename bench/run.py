@@ -41,6 +41,7 @@ from bench.memory_sweep import section_memory_sweep  # noqa: E402
 from bench.memory_worker import section_memory_worker  # noqa: E402
 from bench.results import read_results, write_results  # noqa: E402
 from bench.rotor_basis import section_rotor_basis  # noqa: E402
+from bench.suite import section_suite  # noqa: E402
 from bench.sweep import section_sweep  # noqa: E402
 from bench.tables import markdown, table  # noqa: E402
 from bench.targets import targets  # noqa: E402
@@ -60,6 +61,7 @@ SECTIONS: dict[str, tuple[Callable[[Context], dict[str, Any]], bool]] = {
     "memory_worker": (section_memory_worker, True),
     "memory_sweep": (section_memory_sweep, False),
     "validate": (section_validate, True),
+    "suite": (section_suite, False),
 }
 
 

@@ -88,9 +88,10 @@ def test_the_schema_matches_the_golden_table():
 
 
 def test_every_column_has_a_unit_a_label_a_role_and_a_type():
-    from rfbi_cli.outputs import RENAMED
+    from rfbi_cli.outputs import RECORD_COLUMNS, RENAMED
 
-    assert len(COLUMNS) == len(KEY_COLUMNS) + len(OUTPUT_COLUMNS)  # no name twice
+    assert len(COLUMNS) == len(KEY_COLUMNS) + len(RECORD_COLUMNS) + len(OUTPUT_COLUMNS)  # no name twice
+    assert not set(c.name for c in RECORD_COLUMNS) & set(OUTPUT_NAMES)  # a study without a suite keeps its rows
     for c in COLUMNS.values():
         assert c.unit.strip() and c.label.strip(), c
         assert c.role in ROLES and c.dtype in DTYPES, c

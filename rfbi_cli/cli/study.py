@@ -184,7 +184,8 @@ def stats(
     """
     from ..paths import check_output_file
     from ..study.select import apply_where, parse_where, require_column
-    from ..study.stats import record_statistics, stats_text
+    from ..study.show import stats_text
+    from ..study.stats import record_statistics
     from ..study.store import ResultStore
     from ..tables import write_table
 

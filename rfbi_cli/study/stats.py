@@ -163,21 +163,3 @@ def record_statistics(frame: pd.DataFrame, parameters: Sequence[str], columns: S
 def statistic_parameters(parameters: Sequence[str]) -> list[str]:
     """The parameters of a statistics table: those of the results but the record."""
     return [p for p in parameters if p not in RECORD_NAMES]
-
-
-def stats_text(table: pd.DataFrame, value: str, parameters: Sequence[str]) -> str:
-    """The printout of ``rfbi stats``: one line per point and configuration, the
-    statistics of ``value`` over the records."""
-    from .show import decimals
-
-    keys = ["configuration"] + statistic_parameters(parameters)
-    keys = [k for k in keys if k in table.columns]
-    cols = [f"{s}:{value}" for s in STATISTICS]
-    shown = table[keys + ["records"] + cols].rename(columns={f"{s}:{value}": s for s in STATISTICS})
-    n = decimals(shown[list(STATISTICS)].to_numpy(dtype=float))
-    unit = COLUMNS[value].unit if value in COLUMNS else "-"
-    head = (f"{value}{f' [{unit}]' if unit != '-' else ''} over the records: mean, lognormal median, "
-            f"beta = std ln, 16/84 % (lognormal), max, design value (mean with >= {DESIGN_MIN_RECORDS} records, else max)")
-    with pd.option_context("display.width", 220, "display.max_columns", 50, "display.max_rows", 2000):
-        body = shown.to_string(index=False, float_format=lambda x: f"{x:.{n}f}")
-    return head + "\n" + body
