@@ -22,19 +22,14 @@ def _floats(text: str, option: str) -> list[float]:
 
 
 def _periods(text: str) -> list[float]:
-    """``LO:HI:N`` (N log-spaced periods) or a list ``A,B,C``."""
-    import numpy as np
+    """``LO:HI:N`` (N log-spaced periods) or a list ``A,B,C``
+    (:func:`rfbi_cli.motions.suite_run.parse_periods`, as a study's ``suite.periods``)."""
+    from ..motions.suite_run import parse_periods
 
-    if ":" in text:
-        parts = text.split(":")
-        try:
-            lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2]) if len(parts) > 2 else 100
-        except (ValueError, IndexError):
-            raise InputError(f"expected LO:HI[:N], got {text!r}", "--periods") from None
-        if not (0 < lo < hi) or n < 2:
-            raise InputError(f"expected 0 < LO < HI and N >= 2, got {text!r}", "--periods")
-        return np.geomspace(lo, hi, n).tolist()
-    return _floats(text, "--periods")
+    try:
+        return parse_periods(text)
+    except InputError as err:
+        raise InputError(err.message, "--periods") from None
 
 
 @app.command(short_help="Response spectra of a record or a suite, scaled, against a target.")
