@@ -21,7 +21,15 @@ YesOpt = Annotated[bool, typer.Option("--yes", "-y", help="Accept a study of ove
 def _study(path: Path, yes: bool = False):
     from ..study.spec import load_study
 
-    return load_study(path, yes=yes, progress=progress_wanted(False, False))
+    st = load_study(path, yes=yes, progress=progress_wanted(False, False))
+    if st.suite is not None:  # what the user must know of the suite's records: clipped factors, remarks
+        for warning in st.suite.warnings:
+            typer.echo(f"rfbi: warning: {path}: suite: {warning}", err=True)
+        for r in st.suite.records:
+            if r.record.remark:
+                typer.echo(f"rfbi: note: {path}: suite record {r.record.name} (factor {r.factor:.3g}): "
+                           f"{r.record.remark}", err=True)
+    return st
 
 
 @app.command(short_help="Check a study file; count its cases and runs.")

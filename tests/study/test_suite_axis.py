@@ -300,3 +300,26 @@ def test_a_sweep_may_not_set_what_the_suite_sets(tmp_path):
                                             "  excitation.vertical.scale: 2"), "g.yaml")
     with pytest.raises(InputError, match="set.excitation.vertical.scale"):
         load_study(g)
+
+
+def test_validate_tells_of_an_aftershock_and_a_clipped_factor(tmp_path):
+    text = ("name: n\nconfigurations: [fixed]\nset:\n  excitation.duration: 1.0\nsuite:\n"
+            "  records: [RSN1690_NORTH151_SYL090-hor1, elcentro-ns]\n  scale: lsq\n"
+            "  target: asce7:sds=1.0,sd1=0.6,tl=8\n  range: [0.1, 2.0]\n  clip: true\n")
+    proc = run_cli("validate", str(write_study(tmp_path, text)))
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert any("warning" in x and "clipped to 4" in x and "RSN1690" in x for x in lines), lines
+    assert any("note" in x and "aftershock" in x and "(factor 4)" in x for x in lines), lines
+    assert "2 cases x 1 configurations" in proc.stdout
+
+
+def test_a_study_gate_on_a_statistic_is_checked_at_the_end_of_the_sweep(tmp_path):
+    text = SUITE.replace("configurations: [fixed, rotor-rfbi-structure]", "configurations: [fixed]") + (
+        "checks:\n  - max: {\"design:peak_disk_acc_g\": 0.001}\n")
+    f = write_study(tmp_path, text)
+    proc = run_cli("sweep", str(f), "--out", str(tmp_path / "res"), "--jobs", "1")
+    assert proc.returncode == 1 and "FAIL    design:peak_disk_acc_g <= 0.001 [fixed]: 2 of 2 cases" in proc.stdout, proc.stdout
+    bad = write_study(tmp_path, SUITE + "checks:\n  - max: {\"avg:peak_disk_acc_g\": 1}\n", "bad.yaml")
+    assert_input_error(run_cli("validate", str(bad)), str(bad), "checks.0.max.avg:peak_disk_acc_g",
+                       "unknown statistic 'avg'")
