@@ -206,11 +206,13 @@ def test_reconcile_an_edited_suite_keeps_the_unchanged_records(small, tmp_path):
     assert "suite" in meta["fingerprint"]
 
 
-def test_shards_merge_and_worker_count_give_the_same_table(small, tmp_path):
+def test_shards_merge_dask_and_worker_count_give_the_same_table(small, tmp_path):
     base, f, st = small
     two = tmp_path / "two"
     sweep_study(st, two, jobs=2, progress=False)
     pd.testing.assert_frame_equal(table(two), table(base / "res"))
+    sweep_study(st, tmp_path / "dask", jobs=2, executor="dask", progress=False)  # a LocalCluster
+    pd.testing.assert_frame_equal(table(tmp_path / "dask"), table(base / "res"))
     shards = [tmp_path / f"s{k}" for k in (1, 2)]
     for k, d in enumerate(shards, 1):
         sweep_study(st, d, jobs=1, progress=False, shard=(k, 2))
