@@ -31,7 +31,7 @@ from ..errors import InputError, Interrupted, for_options, interrupt_code
 #: a study, its tables and pictures, CI, the report, then what rfbi knows about itself.
 #: A command not listed here comes after these, in the order it was registered.
 COMMAND_ORDER: tuple[str, ...] = (
-    "run", "eigen", "threshold", "sweep", "validate", "show", "plot", "plot-eigen", "plot-modes", "plot-history",
+    "run", "eigen", "threshold", "sweep", "validate", "show", "stats", "plot", "plot-eigen", "plot-modes", "plot-history",
     "check", "merge", "report", "spectra", "records", "keys", "version",
 )
 
