@@ -201,6 +201,12 @@ CASES = {
             each(speed_frame(0.3, True, "ok").assign(status=["diverged", "ok"], bounded=[False, True]))),
 }
 
+# the suite study (issue 15): the ranking over records, on tables of test_suite_finding
+from .test_suite_finding import GOOD, SWAPPED, _table as _suite_table  # noqa: E402
+
+CASES["S-ranking"] = (fnd.ranking_over_records, each(_suite_table({f"r{i}": GOOD for i in range(8)})),
+                      each(_suite_table({"a": GOOD, "b": SWAPPED, "c": SWAPPED, "d": SWAPPED})))
+
 
 def test_every_finding_has_a_flip_case_and_a_criterion():
     keys = {fn(*(None for _ in needs)).key for fn, needs in fnd.FINDINGS}

@@ -288,3 +288,14 @@ def _fmt_list(items: Mapping[str, float], fmt: str = "{:.2f}") -> str:
 
 def _missing(key: str, source: str, claim: str, what: str) -> Finding:
     return Finding(key, source, claim, f"no {what} table", MISSING)
+
+
+# The suite study's finding (issue 15; rfbi_cli/report/findings/suite.py), kept apart from
+# the entries above so that edits of those stay separate.
+TITLES["S-ranking"] = "the paper's ranking of the configurations holds over records"
+PHYSICS["S-ranking"] = (
+    "More plausible: neither a priori. The ranking was found on one record; a record whose energy sits at other "
+    "periods moves the building's and the isolators' share of the reduction, so the order may change with the "
+    "record while the physics stays the same. Settle it: more records of the same kind (the 11 of ASCE 7-22 Chapter "
+    "16, `rfbi sweep` with `suite:` over a PEER download) and the ranking per record; a record for which it fails "
+    "rerun with its spectrum matched (`scale: lsq` over a narrower range) to see whether its shape is the cause.")
