@@ -15,6 +15,10 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..study.sweep import SweepSummary
 
 
+WhereOpt = Annotated[
+    Optional[list[str]],
+    typer.Option("--where", metavar="KEY=VALUE", help="Keep rows with KEY=VALUE[,VALUE...] (repeatable), e.g. configuration=fixed."),
+]
 YesOpt = Annotated[bool, typer.Option("--yes", "-y", help="Accept a study of over 100,000 cases (or set max_cases: in it).")]
 
 
@@ -128,10 +132,7 @@ def show(
     rows: Annotated[Optional[str], typer.Option(metavar="KEY", help="Parameter for the pivot's rows (default: the first swept).")] = None,
     columns: Annotated[Optional[str], typer.Option(metavar="KEY", help="Parameter for the pivot's columns (default: configuration).")] = None,
     value: Annotated[str, typer.Option(metavar="COLUMN", help="The peak to tabulate.")] = "peak_disk_acc_g",
-    where: Annotated[
-        Optional[list[str]],
-        typer.Option("--where", metavar="KEY=VALUE", help="Keep rows with KEY=VALUE[,VALUE...] (repeatable), e.g. configuration=fixed."),
-    ] = None,
+    where: WhereOpt = None,
     stat: Annotated[str, typer.Option(metavar="STAT", help="How the rows of one cell (the other parameters' values, the records) are reduced: max, min, median, mean, or beta, p16, p84, design (lognormal and code statistics, as rfbi stats).")] = "max",
 ) -> None:
     """Summarise a results table: cases, failures, and a peak pivoted on two parameters.
@@ -173,10 +174,7 @@ def stats(
     results: Annotated[Path, typer.Argument(metavar="RESULTS", help="A results directory written by rfbi sweep (a study with a suite).")],
     out: Annotated[Optional[Path], typer.Option(metavar="FILE", help="The statistics table, .parquet or .csv (default: RESULTS-stats.parquet beside RESULTS).")] = None,
     value: Annotated[str, typer.Option(metavar="COLUMN", help="The peak printed (the table holds every peak).")] = "peak_disk_acc_g",
-    where: Annotated[
-        Optional[list[str]],
-        typer.Option("--where", metavar="KEY=VALUE", help="Keep rows with KEY=VALUE[,VALUE...] first (repeatable)."),
-    ] = None,
+    where: WhereOpt = None,
 ) -> None:
     """Per parameter point and configuration, over the records: mean, lognormal median,
     dispersion beta (std of ln), 16th/84th percentiles, max of every peak column, and the
