@@ -14,8 +14,9 @@ from ..outputs import COLUMNS
 from .select import apply_where, format_value, ordered, parse_where, require_column
 from .store import ResultStore
 
-#: How ``rfbi show`` reduces the rows that fall in one cell of its pivot (``--stat``).
-STATS: tuple[str, ...] = ("max", "min", "median", "mean")
+#: How ``rfbi show`` reduces the rows that fall in one cell of its pivot (``--stat``):
+#: pandas' own, and the lognormal and code statistics of ``rfbi stats`` (:mod:`.stats`).
+STATS: tuple[str, ...] = ("max", "min", "median", "mean", "beta", "p16", "p84", "design")
 
 
 def decimals(values: Sequence[float] | np.ndarray, significant: int = 4, most: int = 6) -> int:
@@ -78,7 +79,13 @@ def summary_text(results: Path, rows: str | None, columns: str | None, value: st
         lines.append(f"  {r['status']}: case {r['case_index']} {r['configuration']}: {r['message']}")
     filters = parse_where(where)
     frame = apply_where(frame, filters, src)
-    pivot = frame.pivot_table(index=rows, columns=columns, values=value, aggfunc=stat)
+    agg = stat
+    if stat in ("beta", "p16", "p84", "design"):
+        from .stats import statistic
+
+        def agg(x):  # noqa: ANN001, ANN202 - a cell's values
+            return statistic(x.to_numpy(dtype=float), stat)
+    pivot = frame.pivot_table(index=rows, columns=columns, values=value, aggfunc=agg)
     if columns == "configuration":
         order = [c for c in meta.get("configurations", []) if c in pivot.columns]
         pivot = pivot[order]
@@ -93,3 +100,21 @@ def summary_text(results: Path, rows: str | None, columns: str | None, value: st
     with pd.option_context("display.width", 200, "display.max_columns", 50, "display.max_rows", 500):
         lines.append(pivot.to_string(float_format=lambda x: f"{x:.{n}f}"))
     return "\n".join(lines)
+
+
+def stats_text(table: pd.DataFrame, value: str, parameters: Sequence[str]) -> str:
+    """The printout of ``rfbi stats`` (:mod:`.stats`): one line per point and configuration, the
+    statistics of ``value`` over the records."""
+    from .stats import DESIGN_MIN_RECORDS, STATISTICS, statistic_parameters
+
+    keys = ["configuration"] + statistic_parameters(parameters)
+    keys = [k for k in keys if k in table.columns]
+    cols = [f"{s}:{value}" for s in STATISTICS]
+    shown = table[keys + ["records"] + cols].rename(columns={f"{s}:{value}": s for s in STATISTICS})
+    n = decimals(shown[list(STATISTICS)].to_numpy(dtype=float))
+    unit = COLUMNS[value].unit if value in COLUMNS else "-"
+    head = (f"{value}{f' [{unit}]' if unit != '-' else ''} over the records: mean, lognormal median, "
+            f"beta = std ln, 16/84 % (lognormal), max, design value (mean with >= {DESIGN_MIN_RECORDS} records, else max)")
+    with pd.option_context("display.width", 220, "display.max_columns", 50, "display.max_rows", 2000):
+        body = shown.to_string(index=False, float_format=lambda x: f"{x:.{n}f}")
+    return head + "\n" + body

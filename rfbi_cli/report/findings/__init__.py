@@ -34,6 +34,7 @@ from .machine import (PAPER_FACTORS, bearing_damping_matters, bearing_rigidity_i
 from .mass_ratio import (mass_ratio_insignificant, period_comparisons, resonance_and_jump,  # noqa: F401
                          rotor_structure_rfbi_constant)
 from .other_shaft import other_shaft_check  # noqa: F401
+from .suite import ranking_over_records  # noqa: F401
 from .speed import (PAPER_SAME_AS_FIXED, instability_cause, speed_histories, threshold_speed,  # noqa: F401
                     thresholds_like_fixed)
 
@@ -70,6 +71,7 @@ FINDINGS: list[tuple[Callable[..., Finding], tuple[str, ...]]] = [
     (other_shaft_check, ("friction", "other_shaft", "rotor_modes", "other_shaft_modes", "other_shaft_pairs")),
     (thresholds_like_fixed, ("eigen", "stability")),
     (speed_histories, ("speed", "eigen")),
+    (ranking_over_records, ("suite",)),
 ]
 
 
