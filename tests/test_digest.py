@@ -37,3 +37,15 @@ def test_case_and_unit_ids_are_those_of_the_golden_table(tmp_path):
     cols = ["case_index", "case_id", "configuration", "unit_id"]
     pd.testing.assert_frame_equal(got[cols], want[cols], check_dtype=False)
     assert set(p.tasks) == set(want["unit_id"]) and len(p.tasks) == 21
+
+
+def test_case_ids_written_directly_equal_the_digest():
+    import math
+
+    from rfbi_cli.study.ids import case_id
+
+    cases = [{}, {"b": 1, "a": 0.1}, {"building.period": 1e-4, "x": -0.0, "y": 1e308, "z": 5e-324},
+             {"s": "é\"\\\n", "t": True, "f": False, "n": None, "i": -7, "big": 10**30},
+             {"ü": 1.5}, {"l": [1, 2.5]}, {"d": {"k": 1}}, {"nan": math.nan}, {"inf": -math.inf}, {1: 2}]
+    for case in cases:
+        assert case_id(case) == digest(case), case

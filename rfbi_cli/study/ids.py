@@ -20,8 +20,35 @@ MODEL_REVISION = 1
 
 
 def case_id(case: dict[str, Any]) -> str:
-    """Id of one sweep point (its swept parameters)."""
-    return digest(case)
+    """Id of one sweep point (its swept parameters): :func:`~rfbi_cli.digest.digest` of
+    the case, its canonical JSON written directly when every value is a plain scalar."""
+    import hashlib
+
+    if not all(type(k) is str for k in case):
+        return digest(case)
+    parts = []
+    for key in sorted(case):
+        text = _scalar_json(case[key])
+        if text is None:  # a list, a mapping, a non-finite float...
+            return digest(case)
+        parts.append(f"{_json_string(key)}:{text}")
+    return hashlib.sha256(("{" + ",".join(parts) + "}").encode()).hexdigest()[:16]
+
+
+def _scalar_json(v: Any) -> str | None:
+    """A plain scalar as :func:`~rfbi_cli.digest.canonical` writes it (None for anything else)."""
+    t = type(v)
+    if t is float and math.isfinite(v):
+        return float.__repr__(v)  # as json.dumps writes a float
+    if t is str:
+        return _json_string(v)
+    if v is None:
+        return "null"
+    if t is bool:
+        return "true" if v else "false"
+    if t is int:
+        return int.__repr__(v)
+    return None
 
 
 def effective_config(cfg: Config, configuration: str) -> dict[str, Any]:
@@ -79,6 +106,8 @@ class UnitIds:
     def __init__(self) -> None:
         self._json: dict[tuple, tuple[Any, str]] = {}  # (id(section), drop) -> (section, its canonical JSON)
         self._tails: dict[tuple, str] = {}
+        self._names: dict[type, list[str]] = {}
+        self._iso: dict[tuple, tuple[Any, dict[str, str]]] = {}  # (id(isolators), configurations) -> (it, JSON)
         self._defaults = {k: canonical(v) for k, v in json.loads(_default_isolators()).items()}
 
     def _canon(self, obj: Any, drop: tuple[str, ...] = ()) -> str:
@@ -101,17 +130,9 @@ class UnitIds:
         return text
 
     def _value(self, v: Any) -> str:
-        t = type(v)
-        if t is float and math.isfinite(v):
-            return float.__repr__(v)  # as json.dumps writes a float
-        if t is str:
-            return _json_string(v)
-        if v is None:
-            return "null"
-        if t is bool:
-            return "true" if v else "false"
-        if t is int:
-            return int.__repr__(v)
+        text = _scalar_json(v)
+        if text is not None:
+            return text
         if isinstance(v, BaseModel) or (isinstance(v, list) and v and isinstance(v[0], BaseModel)):
             return self._canon(v)
         return canonical(v)
@@ -120,22 +141,38 @@ class UnitIds:
         """``{configuration: unit id}`` of one config."""
         import hashlib
 
-        sections = {name: self._canon(getattr(cfg, name), ("output_dt",) if name == "solver" else ())
-                    for name in type(cfg).model_fields if name != "isolators"}
-        iso = {name: self._canon(getattr(cfg.isolators, name)) for name in type(cfg.isolators).model_fields}
+        names = self._names.get(type(cfg))
+        if names is None:  # the sections in key order, isolators apart
+            names = self._names[type(cfg)] = sorted(type(cfg).model_fields)
         rkey = tuple(sorted(records.items()))
         tail = self._tails.get(rkey)
         if tail is None:
             tail = self._tails[rkey] = f',"records":{canonical(records)},"revision":{canonical(MODEL_REVISION)}}}'
-        names = sorted([*sections, "isolators"])
-        at = names.index("isolators")
-        left = '{"config":{' + "".join(f'"{k}":{sections[k]},' for k in names[:at]) + '"isolators":'
-        right = "".join(f',"{k}":{sections[k]}' for k in names[at + 1:]) + "}"
+        parts = []
+        for name in names:
+            if name == "isolators":
+                parts.append(None)
+            else:
+                parts.append(f'"{name}":{self._canon(getattr(cfg, name), ("output_dt",) if name == "solver" else ())}')
+        at = parts.index(None)
+        left = '{"config":{' + ",".join(parts[:at]) + (',"isolators":' if at else '"isolators":')
+        right = "".join("," + p for p in parts[at + 1:]) + "}"
+        isolators = self._isolators(cfg.isolators, configurations)
+        return {conf: hashlib.sha256(f'{left}{isolators[conf]}{right},"configuration":{_json_string(conf)}{tail}'
+                                     .encode()).hexdigest()[:16] for conf in configurations}
+
+    def _isolators(self, section: Any, configurations: list[str]) -> dict[str, str]:
+        """``{configuration: the canonical JSON of the isolators section as it matters to it}``
+        (an isolator the configuration lacks at its defaults), once per section."""
+        key = (id(section), tuple(configurations))
+        hit = self._iso.get(key)
+        if hit is not None and hit[0] is section:
+            return hit[1]
+        iso = {name: self._canon(getattr(section, name)) for name in type(section).model_fields}
         out = {}
         for conf in configurations:
             present = dict(zip(ISOLATOR_NAMES, CONFIGURATIONS[conf]))
-            iso_json = "{" + ",".join(f'"{k}":{iso[k] if present.get(k, True) else self._defaults[k]}'
-                                      for k in sorted(iso)) + "}"
-            text = f'{left}{iso_json}{right},"configuration":{_json_string(conf)}{tail}'
-            out[conf] = hashlib.sha256(text.encode()).hexdigest()[:16]
+            out[conf] = "{" + ",".join(f'"{k}":{iso[k] if present.get(k, True) else self._defaults[k]}'
+                                       for k in sorted(iso)) + "}"
+        self._iso[key] = (section, out)
         return out

@@ -143,11 +143,25 @@ def _fast_case_config(study: Study, case: Case, base: Config) -> Config | None:
     where: dict = {}
     src = str(study.path)
     seen = study.__dict__.setdefault("_validated", {})  # (key, value) -> the value as validated
+    # (id(section), key, value) -> (section, the section with the override): the cases that
+    # override a section alike share one copy of it (a 100 x 100 grid makes 200 sections, not
+    # 20,000), so that what is computed per section (its JSON for the unit ids) is done once
+    sections = study.__dict__.setdefault("_sections", {})
+    fields = type(cfg).model_fields
     try:
         for key, value in case.items():
             path = _key_path(key)
             vkey = (key, _value_key(value))
-            cfg = _override(cfg, path, value, seen.get(vkey, _UNSEEN))
+            head = path[0]
+            if len(path) > 1 and isinstance(head, str) and head in fields and not isinstance(value, (dict, list)):
+                section = getattr(cfg, head)
+                skey = (id(section), vkey)
+                hit = sections.get(skey)
+                if hit is None or hit[0] is not section:
+                    hit = sections[skey] = (section, _override(section, path[1:], value, seen.get(vkey, _UNSEEN)))
+                cfg = _with(cfg, head, hit[1])
+            else:
+                cfg = _override(cfg, path, value, seen.get(vkey, _UNSEEN))
             if vkey not in seen and not isinstance(value, (dict, list)):
                 seen[vkey] = getattr(_leaf_parent(cfg, path), path[-1])
             where[path] = (src, study.param_line(key))
@@ -187,7 +201,7 @@ def _leaf_parent(node: Any, path: tuple) -> Any:
     return node
 
 
-def _shallow(model: BaseModel) -> BaseModel:
+def shallow_copy(model: BaseModel) -> BaseModel:
     """A shallow copy of a validated model (what ``model_copy()`` makes, without its
     generic machinery: a new instance sharing the field values; fields set and private
     attributes copied)."""
@@ -200,6 +214,13 @@ def _shallow(model: BaseModel) -> BaseModel:
     return out
 
 
+def _with(model: BaseModel, name: str, value: Any) -> BaseModel:
+    """A shallow copy of ``model`` with field ``name`` set to ``value`` (already validated)."""
+    out = shallow_copy(model)
+    object.__setattr__(out, name, value)
+    return out
+
+
 def _override(node: Any, path: tuple, value: Any, validated: Any = _UNSEEN) -> Any:
     """A copy of ``node`` with ``value`` at ``path``: the models and lists on the path
     copied (shallow), the last field assigned (and so validated: ``validate_assignment``),
@@ -208,10 +229,10 @@ def _override(node: Any, path: tuple, value: Any, validated: Any = _UNSEEN) -> A
     if isinstance(node, BaseModel):
         if not isinstance(head, str) or head not in type(node).model_fields:
             raise _NotAField(head)
-        out = _shallow(node)
         if rest:  # the copied child was validated as itself: no need to go through the validator
-            object.__setattr__(out, head, _override(getattr(node, head), rest, value, validated))
-        elif validated is not _UNSEEN:
+            return _with(node, head, _override(getattr(node, head), rest, value, validated))
+        out = shallow_copy(node)
+        if validated is not _UNSEEN:
             object.__setattr__(out, head, validated)
             out.__pydantic_fields_set__.add(head)
         else:

@@ -31,7 +31,7 @@ from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES, RESULT_STAT
 from .dispatch import ExecutorLost, check_executor_options, make_executor
 from .ids import UnitIds, case_id
 from .shard import shard_units, task_costs
-from .spec import Study
+from .spec import Study, shallow_copy
 from .store import ResultStore, new_table_id, part_metadata
 from .worker import UnitTask, prepare_worker
 
@@ -119,10 +119,14 @@ def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> P
     confs = list(study.spec.configurations)
     ids = UnitIds()
     parsed: set = set()
+    by_excitation: dict[int, tuple[Any, dict[str, str]]] = {}  # id(excitation section) -> (it, its checksums)
     for i, (case, cfg) in enumerate(zip(study.cases, study.configs, strict=True)):
-        check_records(cfg, base_dir, parsed)  # every distinct record parsed before anything runs
-        recs = record_checksums(cfg, base_dir)
-        records.update(recs)
+        hit = by_excitation.get(id(cfg.excitation))
+        if hit is None or hit[0] is not cfg.excitation:  # (cases share the section no case overrides)
+            check_records(cfg, base_dir, parsed)  # every distinct record parsed before anything runs
+            hit = by_excitation[id(cfg.excitation)] = (cfg.excitation, record_checksums(cfg, base_dir))
+            records.update(hit[1])
+        recs = hit[1]
         cid = case_id(case)
         sent = _without_provenance(cfg)
         uids = ids.ids(cfg, confs, recs)
@@ -153,7 +157,7 @@ def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> P
 def _without_provenance(cfg: Config) -> Config:
     """``cfg`` as a worker gets it: the validated config without the loader's record of
     where each key came from (a worker's messages never cite study lines)."""
-    out = cfg.model_copy()
+    out = shallow_copy(cfg)
     out._where = None
     return out
 
@@ -312,9 +316,12 @@ def reconcile(store: ResultStore, p: Plan, force: bool = False, stage: str = "re
             rows += [_fill(tpl, done[uid], p.outputs) for tpl in templates]
             keys.update((tpl["case_id"], tpl["configuration"]) for tpl in templates)
     rows.sort(key=lambda r: (r["case_index"], r["configuration_index"]))
-    study_keys = {(t["case_id"], t["configuration"]): u for u, ts in p.study_templates.items() for t in ts}
-    kept = {k for k in keys if k in old_keys and old_keys[k]["unit_id"] == study_keys[k]}
-    dropped = sum(1 for k, r in old_keys.items() if study_keys.get(k) != r["unit_id"])
+    kept: set[tuple[str, str]] = set()
+    dropped = 0
+    if old_keys:  # (a new table keeps and drops nothing)
+        study_keys = {(t["case_id"], t["configuration"]): u for u, ts in p.study_templates.items() for t in ts}
+        kept = {k for k in keys if k in old_keys and old_keys[k]["unit_id"] == study_keys[k]}
+        dropped = sum(1 for k, r in old_keys.items() if study_keys.get(k) != r["unit_id"])
     added = sum(1 for ts in p.rows.values() for t in ts if (t["case_id"], t["configuration"]) not in kept)
     old_meta = part_metadata(tables[-1][1]) if tables else {}
     old_runs = (old_meta.get("fingerprint") or {}).get("runs", meta["fingerprint"]["runs"])  # (none in older tables)
