@@ -22,8 +22,15 @@ def _writable_dir(path: Path, param: str, what: str) -> None:
     if not here.is_dir():
         raise InputError(f"cannot create {what} {str(path)!r}: {str(here)!r} is a file, not a directory", param=param)
     if not os.access(here, os.W_OK | os.X_OK):
-        raise InputError(f"cannot write {what} {str(path)!r}: {str(here)!r} is not writable (permission denied)",
-                         param=param)
+        why = "on a read-only file system" if _read_only_fs(here) else "permission denied"
+        raise InputError(f"cannot write {what} {str(path)!r}: {str(here)!r} is not writable ({why})", param=param)
+
+
+def _read_only_fs(path: Path) -> bool:
+    try:
+        return bool(os.statvfs(path).f_flag & os.ST_RDONLY)
+    except (OSError, AttributeError):  # pragma: no cover - no statvfs
+        return False
 
 
 def check_output_file(path: str | Path | None, param: str, suffixes: Sequence[str] = ()) -> None:

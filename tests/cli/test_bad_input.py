@@ -4,10 +4,12 @@
 from __future__ import annotations
 
 import os
+import shutil
+from pathlib import Path
 
 import pytest
 
-from ..conftest import assert_input_error, write_study
+from ..conftest import ROOT, assert_input_error, write_study
 
 SHORT = ["--set", "excitation.duration=1", "--configuration", "fixed"]
 
@@ -72,17 +74,74 @@ def test_sweep_out_file_scheduler_jobs_and_summary_paths(cli, tmp_path):
     assert_input_error(cli("sweep", str(st), "--out", str(tmp_path / "r"), "--jobs", "0"), "--jobs", ">= 1")
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes in a read-only directory")
-def test_a_read_only_results_directory(cli, tmp_path):
-    st = write_study(tmp_path, "set:\n  excitation.duration: 1.0\nsweep:\n  building.period: [0.2]\n")
-    ro = tmp_path / "ro"
-    ro.mkdir()
-    ro.chmod(0o555)
+def _as_nobody() -> list[str] | None:
+    """A command prefix that runs a process as the unprivileged user ``nobody`` (for root,
+    whom no mode bits stop), or None when there is none that can run this interpreter."""
+    import shutil
+    import subprocess
+    import sys
+
+    setpriv = shutil.which("setpriv")
+    if setpriv is None:
+        return None
+    prefix = [setpriv, "--reuid=65534", "--regid=65534", "--clear-groups"]
+    probe = subprocess.run([*prefix, sys.executable, "-c", "import os, rfbi_cli; print(os.geteuid())"],
+                           cwd=ROOT, capture_output=True, text=True)
+    return prefix if probe.returncode == 0 and probe.stdout.strip() == "65534" else None
+
+
+def _in_read_only_mount(directory) -> list[str] | None:
+    """A command prefix that runs a process with ``directory`` bind-mounted read-only in a
+    mount namespace of its own (which even root cannot write), or None where that is not
+    permitted."""
+    import shutil
+    import subprocess
+
+    unshare = shutil.which("unshare")
+    if unshare is None:
+        return None
+    prefix = [unshare, "--mount", "--propagation", "private", "sh", "-c",
+              'mount --bind -o ro "$0" "$0" && exec "$@"', str(directory)]
+    probe = subprocess.run([*prefix, "sh", "-c", f'! touch "{directory}/probe" 2>/dev/null'], capture_output=True)
+    return prefix if probe.returncode == 0 and not (directory / "probe").exists() else None
+
+
+@pytest.mark.parametrize("how", ["mode", "mount"])
+def test_a_read_only_results_directory(tmp_path, how):
+    """A results directory the user may not write: one line naming --out, exit 2. Mode bits
+    (0555) for any user but root, who writes anyway: root runs the command as ``nobody``;
+    and a read-only mount, which stops root too."""
+    import subprocess
+    import sys
+    import tempfile
+
+    # a tree any user may read (pytest's tmp_path is private to its user)
+    base = Path(tempfile.mkdtemp(prefix="rfbi-ro-", dir="/tmp" if os.path.isdir("/tmp") else None))
     try:
-        assert_input_error(cli("sweep", str(st), "--out", str(ro)), "--out", "not writable")
-        assert_input_error(cli("sweep", str(st), "--out", str(ro / "x")), "--out", "not writable")
+        base.chmod(0o755)
+        st = write_study(base, "set:\n  excitation.duration: 1.0\nsweep:\n  building.period: [0.2]\n")
+        st.chmod(0o644)
+        ro = base / "ro"
+        ro.mkdir()
+        if how == "mode":
+            ro.chmod(0o555)
+            prefix = [] if os.geteuid() != 0 else _as_nobody()
+            if prefix is None:
+                pytest.skip("running as root and no unprivileged user can run this interpreter (setpriv)")
+        else:
+            prefix = _in_read_only_mount(ro)
+            if prefix is None:
+                pytest.skip("no read-only bind mount permitted here (unshare --mount)")
+        for target in (ro, ro / "x"):
+            proc = subprocess.run([*prefix, sys.executable, "-m", "rfbi_cli", "sweep", str(st), "--out", str(target)],
+                                  cwd=ROOT, capture_output=True, text=True, timeout=300,
+                                  env={**os.environ, "HOME": str(base)})
+            assert_input_error(proc, "--out", "not writable", str(ro),
+                               "(permission denied)" if how == "mode" else "(on a read-only file system)")
+        assert list(ro.iterdir()) == []  # nothing written
     finally:
-        ro.chmod(0o755)
+        (base / "ro").chmod(0o755)
+        shutil.rmtree(base, ignore_errors=True)
 
 
 def test_merge_refuses_files_for_directories(cli, tmp_path):
