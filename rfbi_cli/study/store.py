@@ -2,13 +2,15 @@
 
 Files of a results directory ``DIR``:
 
-- ``part-NNNNNN.parquet``: the parts, the only files a plain reader
-  (``pandas.read_parquet(DIR)``) reads. No two visible parts ever hold the same key
+- ``part-NNNNNN-HHHHHHHHHHHHHHHH.parquet``: the parts, the only files a plain reader
+  (``pandas.read_parquet(DIR)``) reads; ``N`` their sequence, ``H`` the first 16 hex
+  digits of the SHA-256 of every byte of the file (parts of older tables,
+  ``part-NNNNNN.parquet``, have none). No two visible parts ever hold the same key
   (case, configuration): a sweep first rewrites the table it finds into what the study
   keeps (:meth:`ResultStore.replace`), then appends parts of rows not yet in it.
-- ``.compact-NNNNNN.parquet``: a replacement being installed. It is written whole (through
+- ``.compact-NNNNNN-H.parquet``: a replacement being installed. It is written whole (through
   a temporary file and a rename) before any part it replaces is removed, names those parts
-  in its schema (``rfbi_replaces``), and is renamed to ``part-NNNNNN.parquet`` once they
+  in its schema (``rfbi_replaces``), and is renamed to ``part-NNNNNN-H.parquet`` once they
   are gone. A process killed in between leaves it for the next writer, which finishes the
   job (:meth:`ResultStore.recover`). A plain reader, which skips hidden files, sees the
   old parts, fewer of them, or the new one: never a key twice. rfbi's readers
@@ -21,9 +23,11 @@ Files of a results directory ``DIR``:
 - ``_damaged/``: parts found damaged, set aside by ``rfbi sweep`` (never deleted); plain
   readers skip it.
 
-Parts are written with Parquet page checksums and a checksum of their footer (column
-names, types and rfbi metadata), both verified on reading: a part that is truncated,
-empty, garbled or with a flipped bit raises :class:`DamagedPart`.
+Parts are written with the digest of their bytes in their name (page headers, pages,
+footer: a byte changed anywhere in the file), Parquet page checksums and a checksum of their
+footer (column names, types and rfbi metadata; what covers a part of an older table), all
+verified on reading: a part that is truncated, empty, garbled or with a flipped bit raises
+:class:`DamagedPart`.
 """
 
 from __future__ import annotations
@@ -48,8 +52,10 @@ from ..errors import InputError
 from ..io import PUBLIC, atomic_write, metadata_json, write_json
 from ..tables import META_KEY
 
-PART = re.compile(r"^part-(\d{6})\.parquet$")
-PENDING = re.compile(r"^\.compact-(\d{6})\.parquet$")
+#: A part: its sequence number and the first 16 hex digits of the SHA-256 of its bytes
+#: (parts written before the digest was named have none).
+PART = re.compile(r"^part-(\d{6})(?:-([0-9a-f]{16}))?\.parquet$")
+PENDING = re.compile(r"^\.compact-(\d{6})(?:-([0-9a-f]{16}))?\.parquet$")
 #: Temporary files of writes a killed process left (atomic_write's names): removed by the next writer.
 TEMPORARY = re.compile(r"^\.(tmp-.*\.parquet|.*\.tmp)$")
 KEY = ["case_id", "configuration"]
@@ -58,7 +64,8 @@ LOCK_FILE = ".lock"
 DAMAGED_DIR = "_damaged"
 REPLACES_KEY = b"rfbi_replaces"
 #: The SHA-256 of a part's column names and types and its rfbi metadata: the footer's own
-#: checksum (Parquet's page checksums cover the pages only).
+#: checksum (Parquet's page checksums cover the pages only; the digest in a part's name
+#: covers every byte, and this is what covers the footer of a part without one).
 FOOTER_KEY = b"rfbi_sha256"
 
 #: Test aid: ``RFBI_TEST_STORE_FAULTS=STAGE:replace:POINT[:sigint]`` kills the process
@@ -82,9 +89,31 @@ def _fault(stage: str, point: str) -> None:
     os.kill(os.getpid(), signal.SIGINT if how == ":sigint" else signal.SIGKILL)
 
 
-def write_parquet(table: pa.Table, path: str | Path) -> None:
-    """Write ``table`` with a checksum on every page (verified by :func:`read_part`)."""
-    pq.write_table(table, path, write_page_checksum=True)
+def encode_part(table: pa.Table) -> bytes:
+    """``table`` as Parquet bytes, a checksum on every page (verified by :func:`read_part`)."""
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink, write_page_checksum=True)
+    return sink.getvalue().to_pybytes()
+
+
+def _sha(data: bytes) -> str:
+    import hashlib
+
+    return hashlib.sha256(data).hexdigest()[:16]
+
+
+def part_name(stem: str, seq: int, data: bytes) -> str:
+    """The name of a part (``stem`` ``part``) or of a replacement (``.compact``) holding
+    ``data``: its sequence number and the digest of every byte of it."""
+    return f"{stem}-{seq:06d}-{_sha(data)}.parquet"
+
+
+def _write_part(path: Path, data: bytes) -> Path:
+    def write(tmp: Path) -> None:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+
+    return atomic_write(path, write, mode=PUBLIC, prefix=".tmp-", suffix=".parquet")
 
 
 def _footer_digest(schema: pa.Schema) -> bytes:
@@ -95,10 +124,17 @@ def _footer_digest(schema: pa.Schema) -> bytes:
 
 
 def read_part(path: Path) -> pa.Table:
-    """A part, every page checksum and its footer's verified; :class:`DamagedPart` when it
-    is not whole."""
+    """A part, the digest of its bytes (in its name), every page checksum and its footer's
+    verified; :class:`DamagedPart` when it is not whole."""
     try:
-        table = pq.ParquetFile(path, page_checksum_verification=True).read()
+        m = PART.match(path.name) or PENDING.match(path.name)
+        source: Any = path
+        if m and m.group(2):  # every byte: page headers, pages, footer, its length and magic
+            data = path.read_bytes()
+            if _sha(data) != m.group(2):
+                raise ValueError(f"its {len(data)} bytes do not match the SHA-256 in its name")
+            source = pa.BufferReader(data)
+        table = pq.ParquetFile(source, page_checksum_verification=True).read()
         meta = table.schema.metadata or {}
         json.loads(meta.get(META_KEY, b"{}"))
         if FOOTER_KEY in meta and meta[FOOTER_KEY] != _footer_digest(table.schema):
@@ -169,10 +205,8 @@ class ResultStore:
         if not rows and not allow_empty:
             return None
         self.dir.mkdir(parents=True, exist_ok=True)
-        table = self._table(rows, schema, metadata)
-        path = self.dir / f"part-{self._next_seq():06d}.parquet"
-        return atomic_write(path, lambda tmp: write_parquet(table, tmp), mode=PUBLIC, prefix=".tmp-",
-                            suffix=".parquet")
+        data = encode_part(self._table(rows, schema, metadata))
+        return _write_part(self.dir / part_name("part", self._next_seq(), data), data)
 
     def replace(self, rows: list[dict[str, Any]] | pa.Table, schema: pa.Schema, metadata: dict[str, Any],
                 stage: str = "replace") -> Path:
@@ -182,9 +216,9 @@ class ResultStore:
         old = self.parts()
         seq = self._next_seq()
         names = [p.name for p in old]
-        table = self._table(rows, schema, metadata, {REPLACES_KEY: json.dumps(names).encode()})
-        pending = self.dir / f".compact-{seq:06d}.parquet"
-        atomic_write(pending, lambda tmp: write_parquet(table, tmp), mode=PUBLIC, prefix=".tmp-", suffix=".parquet")
+        data = encode_part(self._table(rows, schema, metadata, {REPLACES_KEY: json.dumps(names).encode()}))
+        pending = _write_part(self.dir / part_name(".compact", seq, data), data)
+        final = self.dir / pending.name.lstrip(".").replace("compact-", "part-", 1)
         try:
             _fault(stage, "written")
             for i, p in enumerate(old):
@@ -192,17 +226,17 @@ class ResultStore:
                 if i == 0:
                     _fault(stage, "unlinked-1")
             _fault(stage, "unlinked-all")
-            os.replace(pending, self.dir / f"part-{seq:06d}.parquet")
+            os.replace(pending, final)
         except BaseException:  # Ctrl-C (or any error) midway: finish installing it, then go
             if pending.exists():
-                self._install(pending, names, seq)
+                self._install(pending, names)
             raise
-        return self.dir / f"part-{seq:06d}.parquet"
+        return final
 
-    def _install(self, pending: Path, replaces: list[str], seq: int) -> None:
+    def _install(self, pending: Path, replaces: list[str]) -> None:
         for name in replaces:
             (self.dir / name).unlink(missing_ok=True)
-        os.replace(pending, self.dir / f"part-{seq:06d}.parquet")
+        os.replace(pending, self.dir / pending.name.lstrip(".").replace("compact-", "part-", 1))
 
     def recover(self) -> None:
         """Finish the replacements a killed process left; remove its temporary files.
@@ -217,7 +251,7 @@ class ResultStore:
                 except (OSError, pa.ArrowException, KeyError, ValueError):
                     self.set_aside(p)  # cannot happen (written whole, then renamed): kept, never lost
                     continue
-                self._install(p, replaces, int(m.group(1)))
+                self._install(p, replaces)
         for d in (self.dir, self.dir / "histories"):
             if d.is_dir():
                 for p in d.iterdir():

@@ -338,19 +338,24 @@ def test_parts_carry_page_checksums(ref):
         copy.unlink()
 
 
-def test_no_flipped_bit_anywhere_in_a_part_changes_a_value_silently(ref, tmp_path):
-    """A bit flipped at 600 places spread over a part: every read names the damage, or gives
-    the very values and names written (a flip in statistics no reader uses is harmless)."""
+@pytest.mark.parametrize("named", [True, False], ids=["digest-in-name", "older-part"])
+def test_no_flipped_bit_anywhere_in_a_part_goes_unseen(ref, tmp_path, named):
+    """A bit flipped at 600 places spread over a part: every read of a part names the damage
+    (the digest of its bytes is in its name). A part written before the digest was named
+    (``part-NNNNNN.parquet``) is checked by its page and footer checksums: every read names
+    the damage or gives the very values and names written (a flip in statistics no reader
+    uses is harmless)."""
     import numpy as np
 
     from rfbi_cli.study.store import DamagedPart, read_part
 
     part = ResultStore(ref["whole"]).parts()[0]
+    assert PART_NAME.match(part.name), part.name
     good = part.read_bytes()
     want = read_part(part).to_pandas()
-    copy = tmp_path / "part-000001.parquet"
+    copy = tmp_path / (part.name if named else "part-000001.parquet")
     detected = 0
-    for i, offset in enumerate(np.linspace(4, len(good) - 9, 600).astype(int)):
+    for i, offset in enumerate(np.linspace(0, len(good) - 1, 600).astype(int)):
         data = bytearray(good)
         data[offset] ^= 1 << (i % 8)
         copy.write_bytes(bytes(data))
@@ -359,8 +364,68 @@ def test_no_flipped_bit_anywhere_in_a_part_changes_a_value_silently(ref, tmp_pat
         except DamagedPart:
             detected += 1
             continue
+        assert not named, f"a flip at byte {offset} went unseen"
         assert got.equals(want) and list(got.columns) == list(want.columns), f"a flip at byte {offset} went unseen"
-    assert detected > 300  # most of a part is checksummed pages and the footer
+    assert detected == 600 if named else detected > 300  # (most of a part is checksummed pages and the footer)
+
+
+#: A part's name: its sequence number and the digest of its bytes.
+PART_NAME = __import__("re").compile(r"^part-\d{6}-[0-9a-f]{16}\.parquet$")
+
+
+def _page_header_flips(path: Path, width: int = 32, every: int = 5) -> list[tuple[int, int]]:
+    """(byte, bit) flips in the first ``width`` bytes of the first page of every
+    ``every``-th column chunk: its page header (type, sizes, CRC, statistics...)."""
+    import pyarrow.parquet as pq
+
+    meta = pq.ParquetFile(path).metadata
+    out = []
+    for j in range(0, meta.num_columns, every):
+        col = meta.row_group(0).column(j)
+        start = col.dictionary_page_offset if col.dictionary_page_offset is not None else col.data_page_offset
+        out += [(start + k, (j + k) % 8) for k in range(width)]
+    return out
+
+
+def test_a_flipped_byte_in_a_page_header_is_detected_and_named(ref, tmp_path):
+    """Page checksums cover the pages, not their headers: a flip there (in the statistics of
+    a page, say) passes pyarrow's own checks. The digest of every byte of the part sees it."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from rfbi_cli.study.store import DamagedPart, read_part
+
+    part = ResultStore(ref["whole"]).parts()[0]
+    good = part.read_bytes()
+    copy = tmp_path / part.name
+    passes_pyarrow = []
+    flips = _page_header_flips(part)
+    for offset, bit in flips:
+        data = bytearray(good)
+        data[offset] ^= 1 << bit
+        try:
+            pq.ParquetFile(pa.BufferReader(bytes(data)), page_checksum_verification=True).read()
+            passes_pyarrow.append((offset, bit))
+        except (OSError, pa.ArrowException):
+            pass
+        copy.write_bytes(bytes(data))
+        with pytest.raises(DamagedPart, match="do not match the SHA-256 in its name"):
+            read_part(copy)
+    assert passes_pyarrow, "no page-header flip passed pyarrow's checks: the test shows nothing"
+    # one that pyarrow alone would let through, in a results directory: named, set aside, recomputed
+    out = tmp_path / "res"
+    shutil.copytree(ref["whole"], out)
+    target = ResultStore(out).parts()[0]
+    offset, bit = passes_pyarrow[len(passes_pyarrow) // 2]
+    data = bytearray(target.read_bytes())
+    data[offset] ^= 1 << bit
+    target.write_bytes(bytes(data))
+    for args in (["check", str(out), "--max", "peak_disk_acc_g=100"], ["show", str(out)]):
+        assert_input_error(run(*args), str(target), "damaged", "SHA-256")
+    res = run("sweep", str(study(tmp_path)), "--out", str(out), "-q")
+    assert res.returncode == 0, res.stderr
+    assert str(out / "_damaged" / target.name) in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    same_table(out, ref["whole"])
 
 
 # --------------------------------------------------------------------------- incomplete tables
