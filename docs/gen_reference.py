@@ -2,7 +2,7 @@
 
 ``python docs/gen_reference.py`` (``make docs`` runs it) rewrites ``docs/reference/*.md``
 from the config schema (every key, unit, default, description) and the row schema
-(every output column, its type, unit and label). ``--check`` writes nothing and exits 1 when a committed page is stale;
+(every output column, its type, unit and label; every history column and its unit). ``--check`` writes nothing and exits 1 when a committed page is stale;
 the test suite runs that, so a page can never drift from the code.
 """
 
@@ -58,7 +58,30 @@ def output_columns_page() -> str:
     ]
     for c in KEY_COLUMNS + OUTPUT_COLUMNS:
         lines.append(f"| `{_cell(c.name)}` | {_cell(c.dtype)} | {_cell(c.unit)} | {_cell(c.label)} | {_cell(c.role)} |")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + [""] + history_columns_section()) + "\n"
+
+
+def history_columns_section() -> list[str]:
+    from rfbi_cli.model.system import ISOLATOR_NAMES
+    from rfbi_cli.outputs import HISTORY_COLUMNS
+
+    lines = [
+        "## History columns",
+        "",
+        "A history table (`rfbi run --history FILE`, a study's `histories: true`) has one row per",
+        "configuration and output time, one column per output channel of the solver, named with",
+        "its unit. `{iso}` is an isolator site (" + ", ".join(f"`{i}`" for i in ISOLATOR_NAMES) + "),",
+        "`{k}` a number (a floor, a storey, a bearing), `{c}` a direction (`x`, `y`). Renamed after",
+        "0.1.0, so that the name carries the unit: history tables written up to 0.1.0 named each",
+        "column by its channel alone (`disk_acc`, `slip_machine`); `rfbi plot-history` and the",
+        "report read those too.",
+        "",
+        "| column | unit | meaning | channel (the name up to 0.1.0) |",
+        "|---|---|---|---|",
+    ]
+    for h in HISTORY_COLUMNS:
+        lines.append(f"| `{_cell(h.column)}` | {_cell(h.unit)} | {_cell(h.label)} | `{_cell(h.channel)}` |")
+    return lines
 
 
 def pages() -> dict[str, str]:

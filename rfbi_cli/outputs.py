@@ -22,12 +22,15 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Literal
 
 from .model.system import ISOLATOR_NAMES
 
 if TYPE_CHECKING:
+    import re
+
     import pyarrow as pa
 
 Role = Literal["peak", "count", "flag", "status", "bookkeeping"]
@@ -248,3 +251,110 @@ def run_table(isolators: Sequence[str] = ISOLATOR_NAMES) -> tuple[tuple[str, str
 def arrow_fields(names: Sequence[str]) -> list["pa.Field"]:
     """The Arrow fields (with their metadata) of schema columns ``names``, in that order."""
     return [COLUMNS[n].arrow_field() for n in names]
+
+
+# --------------------------------------------------------------------------- history columns
+
+
+@dataclass(frozen=True)
+class HistoryColumn:
+    """One kind of column of a history table (``rfbi run --history``, a study's histories).
+
+    Attributes
+    ----------
+    channel
+        The solver's output channel it holds, as a template: ``{iso}`` an isolator site,
+        ``{k}`` a number (floor, storey, bearing), ``{c}`` a direction (``x``, ``y``),
+        ``{name}`` any name. History tables written up to 0.1.0 name their columns so.
+    column
+        The column's name: the channel's with its unit (``slip_{iso}_m``).
+    unit
+        Its unit (``-`` when it has none: text, the configuration).
+    label
+        What it holds.
+    """
+
+    channel: str
+    column: str
+    unit: str
+    label: str
+
+    @cached_property
+    def pattern(self) -> "re.Pattern[str]":
+        """The channel names the template matches."""
+        return _template_regex(self.channel)
+
+    @cached_property
+    def column_pattern(self) -> "re.Pattern[str]":
+        """The column names of this kind."""
+        return _template_regex(self.column)
+
+
+def _template_regex(template: str) -> "re.Pattern[str]":
+    import re
+
+    parts = {"iso": f"(?P<iso>{'|'.join(map(re.escape, ISOLATOR_NAMES))})", "k": r"(?P<k>\d+)",
+             "c": "(?P<c>[xy])", "name": r"(?P<name>[a-z0-9_]+?)"}
+    return re.compile(re.sub(r"\\\{(\w+)\\\}", lambda m: parts[m.group(1)], re.escape(template)))
+
+
+#: The columns of a history table, in the order they are matched: a channel takes the
+#: first that matches it (the last, any acceleration, catches a channel added later).
+HISTORY_COLUMNS: tuple[HistoryColumn, ...] = (
+    HistoryColumn("configuration", "configuration", "-", "the configuration"),
+    HistoryColumn("time_s", "time_s", "s", "time"),
+    HistoryColumn("ground_acc_{c}", "ground_acc_{c}_m_s2", "m/s^2", "the ground input, horizontal (x) and vertical (y)"),
+    HistoryColumn("disk_acc", "disk_acc_m_s2", "m/s^2", "absolute x-acceleration of the disk"),
+    HistoryColumn("machine_floor_acc", "machine_floor_acc_m_s2", "m/s^2", "absolute x-acceleration of the machine's floor"),
+    HistoryColumn("machine_mat_acc", "machine_mat_acc_m_s2", "m/s^2", "absolute x-acceleration of the machine's mat"),
+    HistoryColumn("floor_{k}_acc", "floor_{k}_acc_m_s2", "m/s^2", "absolute x-acceleration of floor K = 1..p"),
+    HistoryColumn("slip_{iso}", "slip_{iso}_m", "m", "the isolator's slip (s_R machine, s_s building)"),
+    HistoryColumn("slip_{iso}_vel", "slip_{iso}_vel_m_s", "m/s", "the rate of the isolator's slip"),
+    HistoryColumn("phase_{iso}", "phase_{iso}", "-",
+                  "`stick`, `slip+`, `slip-`, `free` (mu = 0 or uplift), or `locked` (no such isolator)"),
+    HistoryColumn("drift_{k}", "drift_{k}_m", "m", "drift of storey K"),
+    HistoryColumn("journal_{k}_{c}", "journal_{k}_{c}_m", "m",
+                  "displacement of the journal of bearing K relative to the machine's base"),
+    HistoryColumn("normal_{iso}", "normal_{iso}_n", "N", "the isolator's normal force (it carries the rotor's vertical inertia)"),
+    HistoryColumn("{name}_acc", "{name}_acc_m_s2", "m/s^2", "any other absolute acceleration"),
+)
+
+
+def history_kind(channel: str) -> HistoryColumn | None:
+    """The :data:`HISTORY_COLUMNS` entry of a channel (None when none matches it)."""
+    for kind in HISTORY_COLUMNS:
+        if kind.pattern.fullmatch(channel):
+            return kind
+    return None
+
+
+def history_column(channel: str) -> str:
+    """The name of the history column holding ``channel``: its name with its unit.
+
+    Examples
+    --------
+    >>> history_column("disk_acc"), history_column("slip_machine_vel"), history_column("journal_1_y")
+    ('disk_acc_m_s2', 'slip_machine_vel_m_s', 'journal_1_y_m')
+    """
+    kind = history_kind(channel)
+    if kind is None:
+        return channel
+    m = kind.pattern.fullmatch(channel)
+    assert m is not None
+    return kind.column.format(**m.groupdict())
+
+
+def history_renamed(columns: Sequence[str]) -> dict[str, str]:
+    """The columns of a history table written before its columns named their units (old
+    name -> new name), so that a reader (``rfbi plot-history``) takes an old file too; a
+    column whose new name is there already is left alone.
+
+    Examples
+    --------
+    >>> history_renamed(["time_s", "disk_acc", "slip_machine", "slip_machine_vel"])
+    {'disk_acc': 'disk_acc_m_s2', 'slip_machine': 'slip_machine_m', 'slip_machine_vel': 'slip_machine_vel_m_s'}
+    >>> history_renamed(["time_s", "disk_acc_m_s2", "slip_machine_m"])
+    {}
+    """
+    have = set(columns)
+    return {c: new for c in columns if (new := history_column(c)) != c and new not in have}

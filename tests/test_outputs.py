@@ -147,3 +147,42 @@ def test_the_schema_sits_low_and_ends_the_spec_sweep_cycle():
     assert ours <= {"rfbi_cli.outputs", "rfbi_cli.errors", "rfbi_cli.units"} | {m for m in ours if m.startswith("rfbi_cli.model")}, ours
     assert "pyarrow" not in mods  # `rfbi run` does not pay for Arrow
     assert "rfbi_cli.study.sweep" not in _modules_after("import rfbi_cli.study.spec")
+
+
+# --------------------------------------------------------------------------- history columns
+
+
+def test_history_columns_name_their_units_and_old_names_are_read():
+    """Every channel of a full-featured run (a rotor with bearings, both isolators, three
+    storeys) lands in a column named with its unit; a table of the bare channel names (as
+    written up to 0.1.0) is renamed to exactly the new table's columns."""
+    import numpy as np
+
+    from rfbi_cli.case.excitation import make_excitation
+    from rfbi_cli.case.simulate import history_frame, run_case
+    from rfbi_cli.config import load_config
+    from rfbi_cli.outputs import HISTORY_COLUMNS, history_column, history_kind, history_renamed
+
+    cfg = load_config(sets=["excitation.duration=0.3", "building.storeys=3"])
+    exc = make_excitation(cfg)
+    cases = run_case(cfg, ["fixed", "rotor-rfbi-structure-rfbi"], history=True, excitation=exc)
+    frame = history_frame(cases, exc, cfg.solver.output_dt)
+    channels = [c for c in cases[1].result.history if c != "time" and not c.startswith("stick_force_")]
+    for ch in channels:
+        kind = history_kind(ch)
+        assert kind is not None and kind.channel != "{name}_acc", f"channel {ch} has no history column of its own"
+        col = history_column(ch)
+        assert col in frame.columns and (col != ch) == (kind.unit != "-"), (ch, col)
+        assert history_column(col) == col  # a column's name is no channel's
+    assert {"disk_acc_m_s2", "slip_machine_m", "slip_machine_vel_m_s", "slip_building_m", "floor_3_acc_m_s2",
+            "drift_3_m", "journal_1_y_m", "normal_building_n", "ground_acc_y_m_s2"} <= set(frame.columns)
+    old = frame.rename(columns={history_column(c): c for c in channels + ["ground_acc_x", "ground_acc_y"]})
+    assert "disk_acc" in old.columns and "disk_acc_m_s2" not in old.columns
+    back = old.rename(columns=history_renamed(list(old.columns)))
+    assert list(back.columns) == list(frame.columns)
+    assert np.array_equal(back["disk_acc_m_s2"], frame["disk_acc_m_s2"])
+    assert history_renamed(list(frame.columns)) == {}
+    # the first kind a column matches is its own (the last, any acceleration, matches all of them)
+    for h in HISTORY_COLUMNS:
+        example = h.column.format(iso="machine", k="2", c="x", name="rim")
+        assert next(k for k in HISTORY_COLUMNS if k.column_pattern.fullmatch(example)) is h, example

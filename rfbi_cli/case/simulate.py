@@ -19,7 +19,7 @@ from ..errors import InputError
 from ..model.reduction import reduce_system, rotor_basis
 from ..model.system import CONFIGURATIONS, ISOLATOR_NAMES, CoupledSystem, Parts, assemble
 from ..motions import G
-from ..outputs import OUTPUT_COLUMNS, run_table
+from ..outputs import OUTPUT_COLUMNS, history_column, run_table
 from ..solve import METHODS, SolverOptions
 from ..solve.base import Excitation, SolveResult
 from ..threads import one_blas_thread
@@ -204,10 +204,11 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
 def history_frame(cases: Sequence[CaseResult], excitation: Excitation, output_dt: float):
     """Time histories of every configuration on one output grid (long format).
 
-    Columns: ``configuration``, ``time_s``, ``ground_acc_x``, ``ground_acc_y`` [m/s^2],
-    ``slip_machine``, ``slip_machine_vel``, ``phase_machine`` (and the same for the
-    building) [m, m/s, stick/slip+/slip-/free], ``floor_K_acc`` (absolute) and ``disk_acc``
-    [m/s^2], ``journal_K_x``, ``journal_K_y`` [m], ``normal_*`` [N].
+    Columns (:data:`~rfbi_cli.outputs.HISTORY_COLUMNS`: each solver channel's name with its
+    unit): ``configuration``, ``time_s``, ``ground_acc_x_m_s2``, ``ground_acc_y_m_s2``,
+    ``slip_machine_m``, ``slip_machine_vel_m_s``, ``phase_machine`` (and the same for the
+    building; stick/slip+/slip-/free/locked), ``floor_K_acc_m_s2`` (absolute),
+    ``disk_acc_m_s2``, ``journal_K_x_m``, ``journal_K_y_m``, ``normal_*_n``.
     """
     import pandas as pd
 
@@ -224,13 +225,13 @@ def history_frame(cases: Sequence[CaseResult], excitation: Excitation, output_dt
         order = np.argsort(t, kind="stable")
         t = t[order]
         data = {"configuration": case.configuration, "time_s": grid,
-                "ground_acc_x": np.interp(grid, excitation.t, excitation.ax),
-                "ground_acc_y": np.interp(grid, excitation.t, excitation.ay)}
+                history_column("ground_acc_x"): np.interp(grid, excitation.t, excitation.ax),
+                history_column("ground_acc_y"): np.interp(grid, excitation.t, excitation.ay)}
         skip = ("stick_force_",)
         for name, values in h.items():
             if name == "time" or name.startswith(skip) or name.startswith("phase_"):
                 continue
-            data[name] = np.interp(grid, t, values[order])
+            data[history_column(name)] = np.interp(grid, t, values[order])
         for iso in ISOLATOR_NAMES:
             if f"phase_{iso}" in h:
                 ph = h[f"phase_{iso}"][order]

@@ -17,12 +17,16 @@ from matplotlib.patches import Patch
 from ..errors import InputError
 from ..model.system import ISOLATOR_NAMES
 from ..motions import G
-from ..outputs import subscript
+from ..outputs import history_column, history_renamed, subscript
 from .common import math, read_table, shared_ylim
 
-#: Columns a history table must have (those ``rfbi run --history`` writes).
-HISTORY_COLUMNS = ("time_s", "disk_acc", *(f"slip_{iso}" for iso in ISOLATOR_NAMES),
-                   *(f"phase_{iso}" for iso in ISOLATOR_NAMES))
+#: The history columns drawn (:func:`~rfbi_cli.outputs.history_column`: a channel's name
+#: with its unit).
+DISK, GROUND = history_column("disk_acc"), history_column("ground_acc_x")
+SLIP = {iso: history_column(f"slip_{iso}") for iso in ISOLATOR_NAMES}
+#: Columns a history table must have (those ``rfbi run --history`` writes); a table written
+#: before the names carried their units (``disk_acc``, ``slip_machine``) is read too.
+HISTORY_COLUMNS = ("time_s", DISK, *SLIP.values(), *(f"phase_{iso}" for iso in ISOLATOR_NAMES))
 #: Colour of each isolator phase in the phase strip.
 PHASE_COLOURS = {"stick": "0.78", "slip+": "tab:red", "slip-": "tab:blue", "free": "tab:orange"}
 #: Each isolator site and the name of its slip (the paper's symbol).
@@ -54,6 +58,7 @@ def runs_from_frame(frame: pd.DataFrame, meta: Mapping[str, Any], source: str,
     InputError
         When columns are missing, or a configuration asked for is not in the table.
     """
+    frame = frame.rename(columns=history_renamed(list(frame.columns)))  # (an older table's names)
     missing = [c for c in HISTORY_COLUMNS if c not in frame.columns]
     if missing:
         raise InputError(f"not a history table: it lacks the column(s) {', '.join(missing)} "
@@ -109,10 +114,10 @@ def stop_time(frame: pd.DataFrame, min_tail: int = 3) -> float | None:
 
     Examples
     --------
-    >>> stop_time(pd.DataFrame({"time_s": [0.0, 1.0, 2.0, 3.0, 4.0], "disk_acc": [0.0, 1.0, 5.0, 5.0, 5.0]}))
+    >>> stop_time(pd.DataFrame({"time_s": [0.0, 1.0, 2.0, 3.0, 4.0], "disk_acc_m_s2": [0.0, 1.0, 5.0, 5.0, 5.0]}))
     2.0
     """
-    a = frame["disk_acc"].to_numpy(dtype=float)
+    a = frame[DISK].to_numpy(dtype=float)
     if len(a) < min_tail + 1 or a[-1] == 0.0 or not np.all(a[-min_tail:] == a[-1]):
         return None
     i = len(a) - 1
@@ -144,15 +149,15 @@ def history_figure(runs: Sequence[HistoryRun], title: str | None = None) -> Figu
             f = f[f["time_s"] <= stop]
         t = f["time_s"].to_numpy(dtype=float)
         ax = axes[0, j]
-        ax.plot(t, f["disk_acc"].to_numpy(dtype=float) / G, lw=0.7, color="tab:red", label="disk")
-        if "ground_acc_x" in f.columns:
-            ax.plot(t, f["ground_acc_x"].to_numpy(dtype=float) / G, lw=0.5, color="0.55", alpha=0.8, label="ground")
+        ax.plot(t, f[DISK].to_numpy(dtype=float) / G, lw=0.7, color="tab:red", label="disk")
+        if GROUND in f.columns:
+            ax.plot(t, f[GROUND].to_numpy(dtype=float) / G, lw=0.5, color="0.55", alpha=0.8, label="ground")
         ax.set_title(run.label, fontsize=10)
         ax.grid(True, alpha=0.3)
         ax = axes[1, j]
         for iso, name in ISOLATORS:
             if (f[f"phase_{iso}"] != "locked").any():
-                ax.plot(t, f[f"slip_{iso}"].to_numpy(dtype=float), lw=0.9, label=name)
+                ax.plot(t, f[SLIP[iso]].to_numpy(dtype=float), lw=0.9, label=name)
         ax.grid(True, alpha=0.3)
         if not ax.get_legend_handles_labels()[0]:
             ax.text(0.5, 0.5, "no isolator", ha="center", va="center", transform=ax.transAxes, color="0.4")

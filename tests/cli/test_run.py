@@ -43,16 +43,30 @@ def test_run_default_case_every_configuration(cli, tmp_path):
     assert fixed["transitions_machine"] == 0 and fixed["peak_slip_machine_m"] == 0
     frame = pd.read_parquet(hist)
     assert frame.groupby("configuration").size().min() == 4001  # 20 s at 5 ms
-    for col in ("time_s", "ground_acc_x", "ground_acc_y", "slip_machine", "slip_machine_vel", "phase_machine",
-                "floor_3_acc", "disk_acc", "journal_0_x", "journal_0_y"):
+    for col in ("time_s", "ground_acc_x_m_s2", "ground_acc_y_m_s2", "slip_machine_m", "slip_machine_vel_m_s",
+                "phase_machine", "floor_3_acc_m_s2", "disk_acc_m_s2", "journal_0_x_m", "journal_0_y_m",
+                "drift_3_m", "normal_machine_n"):
         assert col in frame.columns
     iso = frame[frame.configuration == "rotor-rfbi-structure"]
     assert set(iso.phase_machine) >= {"stick", "slip+", "slip-"}
     page = (ROOT / "docs" / "commands.md").read_text()
-    for col in PEAK_COLUMNS + list(frame.columns):
-        if col.startswith(("floor_", "journal_", "drift_", "normal_")):
-            continue
+    for col in PEAK_COLUMNS:
         assert f"`{col}`" in page, f"{col} is not documented in docs/commands.md"
+    _history_columns_carry_their_units(frame.columns)
+
+
+def _history_columns_carry_their_units(columns) -> None:
+    """Every column of a history table is of a kind of HISTORY_COLUMNS (documented in the
+    generated reference) and names its unit: a channel written under its bare name fails."""
+    from rfbi_cli.outputs import HISTORY_COLUMNS, history_column
+
+    page = (ROOT / "docs" / "reference" / "output-columns.md").read_text()
+    for col in columns:
+        assert history_column(col) == col, f"{col} is a channel's bare name, not a column with its unit"
+        kind = next((h for h in HISTORY_COLUMNS if h.column_pattern.fullmatch(col)), None)
+        assert kind is not None, f"history column {col} is of no documented kind"
+        assert kind.unit != "-" or col == "configuration" or col.startswith("phase_"), col
+        assert f"`{kind.column}`" in page, f"{kind.column} is not in docs/reference/output-columns.md"
 
 
 def test_run_one_configuration_with_set(cli, tmp_path):

@@ -226,16 +226,22 @@ def test_plot_eigen_refuses_a_table_without_the_columns(tmp_path, rfbi):
 
 # ------------------------------------------------------------------- rfbi plot-history
 
-def history_frame() -> pd.DataFrame:
+#: The history columns named before they carried their units (an older file's).
+OLD_HISTORY_NAMES = {"ground_acc_x_m_s2": "ground_acc_x", "disk_acc_m_s2": "disk_acc", "slip_machine_m": "slip_machine",
+                     "slip_building_m": "slip_building"}
+
+
+def history_frame(old_names: bool = False) -> pd.DataFrame:
     t = np.arange(0.0, 2.0 + 1e-9, 0.01)
     parts = []
     for conf, locked_m, locked_s in [("fixed", True, True), ("rotor-rfbi-structure-rfbi", False, False)]:
         phase = np.where(np.sin(7 * t) > 0, "slip+", "stick")
         parts.append(pd.DataFrame({
-            "configuration": conf, "time_s": t, "ground_acc_x": np.sin(5 * t), "disk_acc": 3 * np.sin(5 * t),
-            "slip_machine": 0.0 if locked_m else 0.01 * t, "slip_building": 0.0 if locked_s else -0.01 * t,
+            "configuration": conf, "time_s": t, "ground_acc_x_m_s2": np.sin(5 * t), "disk_acc_m_s2": 3 * np.sin(5 * t),
+            "slip_machine_m": 0.0 if locked_m else 0.01 * t, "slip_building_m": 0.0 if locked_s else -0.01 * t,
             "phase_machine": "locked" if locked_m else phase, "phase_building": "locked" if locked_s else "stick"}))
-    return pd.concat(parts, ignore_index=True)
+    frame = pd.concat(parts, ignore_index=True)
+    return frame.rename(columns=OLD_HISTORY_NAMES) if old_names else frame
 
 
 def test_history_figure_rows_and_columns():
@@ -261,7 +267,7 @@ def test_history_figure_rows_and_columns():
 def test_a_run_that_stopped_early_is_cut_and_marked():
     f = history_frame()
     f = f[f["configuration"] == "fixed"].reset_index(drop=True)
-    f.loc[f["time_s"] > 1.5, "disk_acc"] = 7.0
+    f.loc[f["time_s"] > 1.5, "disk_acc_m_s2"] = 7.0
     assert stop_time(f) == pytest.approx(1.51)
     fig = history_figure(runs_from_frame(f, {}, "h"))
     disk = fig.get_axes()[0].get_lines()[0]
@@ -279,4 +285,16 @@ def test_plot_history_cli(tmp_path, rfbi):
                        "--configuration", "did you mean 'rotor-rfbi-structure-rfbi'?")
     bad = tmp_path / "bad.parquet"
     pd.DataFrame({"time_s": [0.0]}).to_parquet(bad)
-    assert_input_error(rfbi("plot-history", str(bad)), "not a history table", "disk_acc")
+    assert_input_error(rfbi("plot-history", str(bad)), "not a history table", "disk_acc_m_s2")
+
+
+def test_plot_history_reads_a_history_file_of_the_names_without_units(tmp_path, rfbi):
+    old, new = history_frame(old_names=True), history_frame()
+    assert "disk_acc" in old.columns and "disk_acc_m_s2" not in old.columns
+    for a, b in zip(runs_from_frame(old, {}, "old.parquet"), runs_from_frame(new, {}, "new.parquet")):
+        pd.testing.assert_frame_equal(a.frame, b.frame)
+    h = tmp_path / "old.parquet"
+    old.to_parquet(h)
+    p = rfbi("plot-history", str(h), "--out", str(tmp_path / "h.png"))
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "h.png").read_bytes()[:4] == b"\x89PNG"
