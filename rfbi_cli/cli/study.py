@@ -36,7 +36,7 @@ def validate(study: Annotated[Path, typer.Argument(metavar="STUDY", help="Study 
     from ..study.sweep import plan
 
     st = _study(study, yes)
-    p = plan(st, Path("results") / st.name)
+    p = plan(st, Path("results") / st.name, progress=progress_wanted(False, False))
     typer.echo(f"{study}: valid; {len(st.cases)} cases x {len(st.spec.configurations)} configurations = "
                f"{p.n_rows} rows, {len(p.tasks)} distinct runs; parameters: {', '.join(st.parameters) or '(none)'}")
 

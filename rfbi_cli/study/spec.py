@@ -11,6 +11,8 @@ also carry design gates under ``checks:`` (:mod:`.check`), validated here too.
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -335,25 +337,37 @@ def _case_configs(study: Study, progress: bool) -> list[Config]:
     """Every case's validated config: ``base`` and ``set`` validated once, each case's
     overrides on a copy (:meth:`Study.case_config`)."""
     base = _base_config(study)
-    cases = study.cases
-    bar = None
-    if progress and len(cases) > PROGRESS_FROM:
-        import sys
-
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(cases), unit="case", desc=f"validating {study.name}", file=sys.stderr, dynamic_ncols=True,
-                   mininterval=0.5)
-    try:
+    with case_bar(study, "validating", progress) as tick:
         out = []
-        for i, case in enumerate(cases):
+        for i, case in enumerate(study.cases):
             out.append(study.case_config(case, base))
-            if bar is not None and i % 1000 == 999:
-                bar.update(1000)
+            tick(i)
         return out
+
+
+@contextmanager
+def case_bar(study: Study, what: str, progress: bool) -> Iterator[Callable[[int], None]]:
+    """A progress bar on stderr counting the cases of ``study`` (``what`` it does with
+    them), shown with ``progress`` beyond :data:`PROGRESS_FROM` cases; yields ``tick(i)``,
+    to call after case ``i``."""
+    if not progress or len(study.cases) <= PROGRESS_FROM:
+        yield lambda i: None
+        return
+    import sys
+
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(study.cases), unit="case", desc=f"{what} {study.name}", file=sys.stderr, dynamic_ncols=True,
+               mininterval=0.5)
+
+    def tick(i: int) -> None:
+        if i % 1000 == 999:
+            bar.update(1000)
+
+    try:
+        yield tick
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
 
 
 def _base_config(study: Study) -> Config | None:

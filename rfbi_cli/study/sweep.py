@@ -31,7 +31,7 @@ from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES, RESULT_STAT
 from .dispatch import ExecutorLost, check_executor_options, make_executor
 from .ids import UnitIds, case_id
 from .shard import shard_units, task_costs
-from .spec import Study, shallow_copy
+from .spec import Study, case_bar, shallow_copy
 from .store import ResultStore, new_table_id, part_metadata
 from .worker import UnitTask, prepare_worker
 
@@ -99,14 +99,16 @@ _CHECKSUMS: dict[str, tuple[str, str]] = {}
 _RESOLVED: dict[tuple[str, str], str] = {}  # (record as given, base directory) -> the record read
 
 
-def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> Plan:
+def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None, progress: bool = False) -> Plan:
     """Group the rows of the study's validated cases by unit, build the tasks.
 
     The configs are those :func:`~rfbi_cli.study.spec.load_study` validated; each task
     carries its config as it is (pickled to the worker, not validated again).
 
     With ``shard = (K, N)`` only the units of the K-th of N slices (and their rows) are
-    kept (:mod:`.shard`); the schema is the whole study's either way.
+    kept (:mod:`.shard`); the schema is the whole study's either way. With ``progress``,
+    a bar on stderr counts the cases planned (beyond a few thousand:
+    :func:`~rfbi_cli.study.spec.case_bar`).
     """
     rows: dict[str, list[dict[str, Any]]] = defaultdict(list)
     tasks: dict[str, UnitTask] = {}
@@ -120,27 +122,29 @@ def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> P
     ids = UnitIds()
     parsed: set = set()
     by_excitation: dict[int, tuple[Any, dict[str, str]]] = {}  # id(excitation section) -> (it, its checksums)
-    for i, (case, cfg) in enumerate(zip(study.cases, study.configs, strict=True)):
-        hit = by_excitation.get(id(cfg.excitation))
-        if hit is None or hit[0] is not cfg.excitation:  # (cases share the section no case overrides)
-            check_records(cfg, base_dir, parsed)  # every distinct record parsed before anything runs
-            hit = by_excitation[id(cfg.excitation)] = (cfg.excitation, record_checksums(cfg, base_dir))
-            records.update(hit[1])
-        recs = hit[1]
-        cid = case_id(case)
-        sent = _without_provenance(cfg)
-        uids = ids.ids(cfg, confs, recs)
-        for ci, conf in enumerate(confs):
-            uid = uids[conf]
-            if uid not in tasks:
-                tasks[uid] = UnitTask(
-                    uid, conf, sent,
-                    str(hist_dir / f"{uid}.parquet") if study.spec.histories else None,
-                    study.spec.time_limit, str(base_dir),
-                )
-            rows[uid].append({"case_index": i, "case_id": cid, "configuration": conf,
-                              "configuration_index": ci, "unit_id": uid,
-                              **{p: case.get(p) for p in params}})
+    with case_bar(study, "planning", progress) as tick:
+        for i, (case, cfg) in enumerate(zip(study.cases, study.configs, strict=True)):
+            hit = by_excitation.get(id(cfg.excitation))
+            if hit is None or hit[0] is not cfg.excitation:  # (cases share the section no case overrides)
+                check_records(cfg, base_dir, parsed)  # every distinct record parsed before anything runs
+                hit = by_excitation[id(cfg.excitation)] = (cfg.excitation, record_checksums(cfg, base_dir))
+                records.update(hit[1])
+            recs = hit[1]
+            cid = case_id(case)
+            sent = _without_provenance(cfg)
+            uids = ids.ids(cfg, confs, recs)
+            for ci, conf in enumerate(confs):
+                uid = uids[conf]
+                if uid not in tasks:
+                    tasks[uid] = UnitTask(
+                        uid, conf, sent,
+                        str(hist_dir / f"{uid}.parquet") if study.spec.histories else None,
+                        study.spec.time_limit, str(base_dir),
+                    )
+                rows[uid].append({"case_index": i, "case_id": cid, "configuration": conf,
+                                  "configuration_index": ci, "unit_id": uid,
+                                  **{p: case.get(p) for p in params}})
+            tick(i)
     fields = arrow_fields(KEY_NAMES)
     for p in params:
         fields.append(pa.field(p, _param_type([c.get(p) for c in study.cases])))
@@ -247,7 +251,7 @@ def sweep_study(study: Study, out_dir: Path, *, executor: str = "process", jobs:
     """
     t0 = time.perf_counter()
     check_executor_options(executor, jobs, scheduler)  # even when nothing is left to run
-    p = plan(study, out_dir, shard)
+    p = plan(study, out_dir, shard, progress=progress)
     store = ResultStore(out_dir)
     with store.lock():
         store.recover()

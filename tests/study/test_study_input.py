@@ -129,3 +129,19 @@ def test_every_record_is_parsed_before_anything_runs(tmp_path, cli, content):
     assert "\\x" not in err  # no raw bytes
     assert_input_error(cli("sweep", str(f), "--out", str(tmp_path / "out")), "bad.AT2")
     assert not (tmp_path / "out").exists()
+
+
+def test_a_large_study_shows_its_validation_and_planning_as_they_go(tmp_path, capsys):
+    from rfbi_cli.study.spec import PROGRESS_FROM
+
+    side = int(PROGRESS_FROM ** 0.5) + 2  # a little over PROGRESS_FROM cases
+    f = write_study(tmp_path, f"sweep:\n  grid:\n    building.period: {{start: 0.1, stop: 10, num: {side}}}\n"
+                              f"    machine.speed_rpm: {{start: 500, stop: 3000, num: {side}}}\n")
+    p = plan(load_study(f, progress=True), tmp_path / "out", progress=True)
+    err = capsys.readouterr().err
+    n = side * side
+    assert p.n_rows == 4 * n
+    assert "validating study" in err and "planning study" in err and f"/{n}" in err, err
+    small = write_study(tmp_path, "sweep:\n  building.period: [0.2, 0.3]\n", "small.yaml")
+    plan(load_study(small, progress=True), tmp_path / "out", progress=True)
+    assert capsys.readouterr().err == ""  # a small study: no bar
