@@ -17,7 +17,9 @@ does not inflate):
   as a sweep does: ``load + setup`` is everything before the first run).
 
 Beside them: the whole ``rfbi validate`` command in a fresh interpreter (imports
-included; wall and CPU time of the child), and the whole validation of every case (the
+included; wall and CPU time of the child), the preparation of the process executor's
+workers (the solver's kernels loaded from numba's cache, once per sweep whatever its size,
+in a fresh interpreter), and the whole validation of every case (the
 former path, timed on 500 cases and scaled), so that the ratio reads side by side.
 Target: a 10,000-case study through to its first run (``load + setup``) under 2 s.
 """
@@ -98,6 +100,20 @@ def _command(study: Path) -> tuple[float, float]:
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
+_PREPARE = ("import time; from rfbi_cli.study.worker import prepare_worker; import rfbi_cli.solve; "
+            "c, t = time.process_time(), time.perf_counter(); prepare_worker(); "
+            "print(time.perf_counter() - t, time.process_time() - c)")
+
+
+def _prepare() -> tuple[float, float]:
+    """Wall and CPU time of the workers' preparation (the solver's kernels, from numba's
+    cache) in a fresh interpreter: what a sweep's process executor does once before its
+    first run, whatever the study's size (not in ``setup``, whose executor is a stub)."""
+    out = subprocess.run([sys.executable, "-c", _PREPARE], cwd=ROOT, env=sub_env(), check=True, capture_output=True,
+                         text=True).stdout.split()
+    return float(out[0]), float(out[1])
+
+
 def section_validate(ctx: Context) -> dict[str, Any]:
     from rfbi_cli.study.spec import load_study
     from rfbi_cli.study.sweep import plan
@@ -107,7 +123,7 @@ def section_validate(ctx: Context) -> dict[str, Any]:
         f = _study(Path(tmp), side)
         load_study(f)  # warm-up (imports, caches of the records)
         t: dict[str, list[float]] = {k: [] for k in ("load", "plan", "setup", "load_cpu", "plan_cpu", "setup_cpu",
-                                                     "command", "command_cpu", "whole")}
+                                                     "command", "command_cpu", "whole", "prepare", "prepare_cpu")}
         for r in range(ctx.repeats):
             t0, c0 = time.perf_counter(), time.process_time()
             st = load_study(f)
@@ -124,6 +140,9 @@ def section_validate(ctx: Context) -> dict[str, Any]:
             wall, cpu = _command(f)
             t["command"].append(wall)
             t["command_cpu"].append(cpu)
+            wall, cpu = _prepare()
+            t["prepare"].append(wall)
+            t["prepare_cpu"].append(cpu)
             sample = st.cases[:WHOLE_SAMPLE]
             t3 = time.perf_counter()
             for case in sample:
@@ -139,7 +158,8 @@ def section_validate(ctx: Context) -> dict[str, Any]:
         f"{s['setup']['median']:.2f} s ({s['setup_cpu']['median']:.2f}): load + set-up = {med:.2f} s "
         f"({med_cpu:.2f} s CPU); whole command "
         f"{s['command']['median']:.2f} s ({s['command_cpu']['median']:.2f} s CPU); whole validation of every case "
-        f"{s['whole']['median']:.2f} s; load average {os.getloadavg()[0]:.1f}")
+        f"{s['whole']['median']:.2f} s; workers' preparation {s['prepare']['median']:.2f} s "
+        f"({s['prepare_cpu']['median']:.2f} s CPU); load average {os.getloadavg()[0]:.1f}")
     return {
         "cases": n, "rows": p.n_rows, "runs": len(p.tasks),
         "load_s": s["load"], "plan_s": s["plan"], "setup_s": s["setup"],
@@ -148,7 +168,7 @@ def section_validate(ctx: Context) -> dict[str, Any]:
         "validate_cpu_s": summary([a + b for a, b in zip(t["load_cpu"], t["plan_cpu"])]),
         "to_first_run_s": summary(total), "to_first_run_cpu_s": summary(total_cpu),
         "command_s": s["command"], "command_cpu_s": s["command_cpu"],
-        "whole_validation_s": s["whole"],
+        "whole_validation_s": s["whole"], "prepare_s": s["prepare"], "prepare_cpu_s": s["prepare_cpu"],
         "ratio_whole_over_load": s["whole"]["median"] / s["load"]["median"],
         "per_case_us": med / n * 1e6,
         "target": "a 10,000-case study validated and set up to its first run (load + setup) in under 2 s",
