@@ -11,6 +11,8 @@ also carry design gates under ``checks:`` (:mod:`.check`), validated here too.
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -156,11 +158,25 @@ def _fast_case_config(study: Study, case: Case, base: Config) -> Config | None:
     where: dict = {}
     src = str(study.path)
     seen = study.__dict__.setdefault("_validated", {})  # (key, value) -> the value as validated
+    # (id(section), key, value) -> (section, the section with the override): the cases that
+    # override a section alike share one copy of it (a 100 x 100 grid makes 200 sections, not
+    # 20,000), so that what is computed per section (its JSON for the unit ids) is done once
+    sections = study.__dict__.setdefault("_sections", {})
+    fields = type(cfg).model_fields
     try:
         for key, value, line in study.overrides(case):
             path = _key_path(key)
             vkey = (key, _value_key(value))
-            cfg = _override(cfg, path, value, seen.get(vkey, _UNSEEN))
+            head = path[0]
+            if len(path) > 1 and isinstance(head, str) and head in fields and not isinstance(value, (dict, list)):
+                section = getattr(cfg, head)
+                skey = (id(section), vkey)
+                hit = sections.get(skey)
+                if hit is None or hit[0] is not section:
+                    hit = sections[skey] = (section, _override(section, path[1:], value, seen.get(vkey, _UNSEEN)))
+                cfg = _with(cfg, head, hit[1])
+            else:
+                cfg = _override(cfg, path, value, seen.get(vkey, _UNSEEN))
             if vkey not in seen and not isinstance(value, (dict, list)):
                 seen[vkey] = getattr(_leaf_parent(cfg, path), path[-1])
             where[path] = (src, line)
@@ -200,7 +216,7 @@ def _leaf_parent(node: Any, path: tuple) -> Any:
     return node
 
 
-def _shallow(model: BaseModel) -> BaseModel:
+def shallow_copy(model: BaseModel) -> BaseModel:
     """A shallow copy of a validated model (what ``model_copy()`` makes, without its
     generic machinery: a new instance sharing the field values; fields set and private
     attributes copied)."""
@@ -213,6 +229,13 @@ def _shallow(model: BaseModel) -> BaseModel:
     return out
 
 
+def _with(model: BaseModel, name: str, value: Any) -> BaseModel:
+    """A shallow copy of ``model`` with field ``name`` set to ``value`` (already validated)."""
+    out = shallow_copy(model)
+    object.__setattr__(out, name, value)
+    return out
+
+
 def _override(node: Any, path: tuple, value: Any, validated: Any = _UNSEEN) -> Any:
     """A copy of ``node`` with ``value`` at ``path``: the models and lists on the path
     copied (shallow), the last field assigned (and so validated: ``validate_assignment``),
@@ -221,10 +244,10 @@ def _override(node: Any, path: tuple, value: Any, validated: Any = _UNSEEN) -> A
     if isinstance(node, BaseModel):
         if not isinstance(head, str) or head not in type(node).model_fields:
             raise _NotAField(head)
-        out = _shallow(node)
         if rest:  # the copied child was validated as itself: no need to go through the validator
-            object.__setattr__(out, head, _override(getattr(node, head), rest, value, validated))
-        elif validated is not _UNSEEN:
+            return _with(node, head, _override(getattr(node, head), rest, value, validated))
+        out = shallow_copy(node)
+        if validated is not _UNSEEN:
             object.__setattr__(out, head, validated)
             out.__pydantic_fields_set__.add(head)
         else:
@@ -358,25 +381,37 @@ def _case_configs(study: Study, progress: bool) -> list[Config]:
     """Every case's validated config: ``base`` and ``set`` validated once, each case's
     overrides on a copy (:meth:`Study.case_config`)."""
     base = _base_config(study)
-    cases = study.cases
-    bar = None
-    if progress and len(cases) > PROGRESS_FROM:
-        import sys
-
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(cases), unit="case", desc=f"validating {study.name}", file=sys.stderr, dynamic_ncols=True,
-                   mininterval=0.5)
-    try:
+    with case_bar(study, "validating", progress) as tick:
         out = []
-        for i, case in enumerate(cases):
+        for i, case in enumerate(study.cases):
             out.append(study.case_config(case, base))
-            if bar is not None and i % 1000 == 999:
-                bar.update(1000)
+            tick(i)
         return out
+
+
+@contextmanager
+def case_bar(study: Study, what: str, progress: bool) -> Iterator[Callable[[int], None]]:
+    """A progress bar on stderr counting the cases of ``study`` (``what`` it does with
+    them), shown with ``progress`` beyond :data:`PROGRESS_FROM` cases; yields ``tick(i)``,
+    to call after case ``i``."""
+    if not progress or len(study.cases) <= PROGRESS_FROM:
+        yield lambda i: None
+        return
+    import sys
+
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(study.cases), unit="case", desc=f"{what} {study.name}", file=sys.stderr, dynamic_ncols=True,
+               mininterval=0.5)
+
+    def tick(i: int) -> None:
+        if i % 1000 == 999:
+            bar.update(1000)
+
+    try:
+        yield tick
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
 
 
 def _base_config(study: Study) -> Config | None:

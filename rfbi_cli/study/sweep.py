@@ -31,7 +31,7 @@ from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES, RECORD_NAME
 from .dispatch import ExecutorLost, check_executor_options, make_executor
 from .ids import UnitIds, case_id
 from .shard import shard_units, task_costs
-from .spec import Study
+from .spec import Study, case_bar, shallow_copy
 from .store import ResultStore, new_table_id, part_metadata
 from .worker import UnitTask, prepare_worker
 
@@ -99,14 +99,16 @@ _CHECKSUMS: dict[str, tuple[str, str]] = {}
 _RESOLVED: dict[tuple[str, str], str] = {}  # (record as given, base directory) -> the record read
 
 
-def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> Plan:
+def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None, progress: bool = False) -> Plan:
     """Group the rows of the study's validated cases by unit, build the tasks.
 
     The configs are those :func:`~rfbi_cli.study.spec.load_study` validated; each task
     carries its config as it is (pickled to the worker, not validated again).
 
     With ``shard = (K, N)`` only the units of the K-th of N slices (and their rows) are
-    kept (:mod:`.shard`); the schema is the whole study's either way.
+    kept (:mod:`.shard`); the schema is the whole study's either way. With ``progress``,
+    a bar on stderr counts the cases planned (beyond a few thousand:
+    :func:`~rfbi_cli.study.spec.case_bar`).
     """
     rows: dict[str, list[dict[str, Any]]] = defaultdict(list)
     tasks: dict[str, UnitTask] = {}
@@ -119,26 +121,32 @@ def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> P
     confs = list(study.spec.configurations)
     ids = UnitIds()
     parsed: set = set()
-    for i, (case, cfg) in enumerate(zip(study.cases, study.configs, strict=True)):
-        check_records(cfg, base_dir, parsed)  # every distinct record parsed before anything runs
-        recs = record_checksums(cfg, base_dir)
-        records.update(recs)
-        cid = case_id(case)
-        sent = _without_provenance(cfg)
-        uids = ids.ids(cfg, confs, recs)
-        window = window_length(cfg, base_dir)
-        for ci, conf in enumerate(confs):
-            uid = uids[conf]
-            if uid not in tasks:
-                tasks[uid] = UnitTask(
-                    uid, conf, sent,
-                    str(hist_dir / f"{uid}.parquet") if study.spec.histories else None,
-                    study.spec.time_limit, str(base_dir), window,
-                )
-            rows[uid].append({"case_index": i, "case_id": cid, "configuration": conf,
-                              "configuration_index": ci, "unit_id": uid,
-                              **({} if study.suite is None else study.suite.row_values(case["record"])),
-                              **{p: case.get(p) for p in params}})
+    by_excitation: dict[int, tuple[Any, dict[str, str], Any]] = {}  # id(excitation) -> (it, checksums, window)
+    with case_bar(study, "planning", progress) as tick:
+        for i, (case, cfg) in enumerate(zip(study.cases, study.configs, strict=True)):
+            hit = by_excitation.get(id(cfg.excitation))
+            if hit is None or hit[0] is not cfg.excitation:  # (cases share the section no case overrides)
+                check_records(cfg, base_dir, parsed)  # every distinct record parsed before anything runs
+                hit = by_excitation[id(cfg.excitation)] = (
+                    cfg.excitation, record_checksums(cfg, base_dir), window_length(cfg, base_dir))
+                records.update(hit[1])
+            recs, window = hit[1], hit[2]
+            cid = case_id(case)
+            sent = _without_provenance(cfg)
+            uids = ids.ids(cfg, confs, recs)
+            for ci, conf in enumerate(confs):
+                uid = uids[conf]
+                if uid not in tasks:
+                    tasks[uid] = UnitTask(
+                        uid, conf, sent,
+                        str(hist_dir / f"{uid}.parquet") if study.spec.histories else None,
+                        study.spec.time_limit, str(base_dir), window,
+                    )
+                rows[uid].append({"case_index": i, "case_id": cid, "configuration": conf,
+                                  "configuration_index": ci, "unit_id": uid,
+                                  **({} if study.suite is None else study.suite.row_values(case["record"])),
+                                  **{p: case.get(p) for p in params}})
+            tick(i)
     fields = arrow_fields(KEY_NAMES)
     if study.suite is not None:  # the record axis: its columns after the keys (the parameter among them)
         fields += arrow_fields(RECORD_NAMES)
@@ -158,7 +166,7 @@ def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> P
 def _without_provenance(cfg: Config) -> Config:
     """``cfg`` as a worker gets it: the validated config without the loader's record of
     where each key came from (a worker's messages never cite study lines)."""
-    out = cfg.model_copy()
+    out = shallow_copy(cfg)
     out._where = None
     return out
 
@@ -252,7 +260,7 @@ def sweep_study(study: Study, out_dir: Path, *, executor: str = "process", jobs:
     """
     t0 = time.perf_counter()
     check_executor_options(executor, jobs, scheduler)  # even when nothing is left to run
-    p = plan(study, out_dir, shard)
+    p = plan(study, out_dir, shard, progress=progress)
     store = ResultStore(out_dir)
     with store.lock():
         store.recover()
@@ -321,9 +329,12 @@ def reconcile(store: ResultStore, p: Plan, force: bool = False, stage: str = "re
             rows += [_fill(tpl, done[uid], p.outputs) for tpl in templates]
             keys.update((tpl["case_id"], tpl["configuration"]) for tpl in templates)
     rows.sort(key=lambda r: (r["case_index"], r["configuration_index"]))
-    study_keys = {(t["case_id"], t["configuration"]): u for u, ts in p.study_templates.items() for t in ts}
-    kept = {k for k in keys if k in old_keys and old_keys[k]["unit_id"] == study_keys[k]}
-    dropped = sum(1 for k, r in old_keys.items() if study_keys.get(k) != r["unit_id"])
+    kept: set[tuple[str, str]] = set()
+    dropped = 0
+    if old_keys:  # (a new table keeps and drops nothing)
+        study_keys = {(t["case_id"], t["configuration"]): u for u, ts in p.study_templates.items() for t in ts}
+        kept = {k for k in keys if k in old_keys and old_keys[k]["unit_id"] == study_keys[k]}
+        dropped = sum(1 for k, r in old_keys.items() if study_keys.get(k) != r["unit_id"])
     added = sum(1 for ts in p.rows.values() for t in ts if (t["case_id"], t["configuration"]) not in kept)
     old_meta = part_metadata(tables[-1][1]) if tables else {}
     old_runs = (old_meta.get("fingerprint") or {}).get("runs", meta["fingerprint"]["runs"])  # (none in older tables)
