@@ -12,6 +12,12 @@
 #          0.25-4; the bounds are widened to 15 for it knowingly, so that the suite keeps 8
 #          records (>= 7: the design value is the mean). A design suite would replace it.
 #
+# Independence: these are 4 recordings; their two horizontal components count as 2 records
+# each (every run shakes the 2-D model with one component). They are not 8 independent ground
+# motions, so the design value (the mean, for 7 or more records) is illustrative here: a
+# design suite needs 7 (EC8) or 11 (ASCE 7-22) independent motions, e.g. from a PEER download.
+# The question this study answers is the ranking of the configurations, not a design value.
+#
 # The target: the ASCE 7-22 two-period design spectrum with S_DS = 1.0 g, S_D1 = 0.6 g,
 # T_L = 8 s: a stiff-soil site (class D) of high seismicity in coastal California
 # (S_S = 1.5 g, S_1 = 0.6 g; S_DS = 2/3 F_a S_S with F_a = 1.0, S_D1 = 2/3 F_v S_1 with
