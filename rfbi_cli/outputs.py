@@ -20,6 +20,7 @@ but the isolator names, so that every layer above the model may use it.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -147,8 +148,59 @@ def isolator_column(quantity: str, isolator: str) -> Column:
     return Column(name.format(**fill), dtype, unit, label.format(**fill), role, quantity, isolator)
 
 
-def output_columns(isolators: Sequence[str] = ISOLATOR_NAMES) -> tuple[Column, ...]:
-    """The outputs of one run, in order, for the given isolator sites."""
+#: Per-disk and per-bearing quantities (the equipment's demand beyond the heaviest disk):
+#: quantity -> (name template, unit, label template); ``{k}`` is the disk's or bearing's
+#: number, 1.. in the order of ``machine.disks`` / ``machine.bearings``.
+_PER_DISK: Mapping[str, tuple[str, str, str]] = MappingProxyType({
+    "peak_disk_acc_each": ("peak_disk{k}_acc_m_s2", "m/s^2", "peak acceleration of disk {k}"),
+    "peak_disk_acc_each_g": ("peak_disk{k}_acc_g", "g", "peak acceleration of disk {k}"),
+})
+_PER_BEARING: Mapping[str, tuple[str, str, str]] = MappingProxyType({
+    "peak_bearing_force": ("peak_bearing{k}_force_n", "N", "peak dynamic force of bearing {k}"),
+    "peak_bearing_journal": ("peak_bearing{k}_journal_m", "m", "peak journal eccentricity in bearing {k}"),
+    "peak_bearing_journal_ratio": ("peak_bearing{k}_journal_ratio", "-",
+                                   "peak journal eccentricity / clearance in bearing {k}"),
+})
+#: The counts of disks and bearings :data:`OUTPUT_COLUMNS` has columns for (the default
+#: machine's: one disk, two bearings); a study of another machine has its own
+#: (:func:`output_columns`), and :data:`COLUMNS` knows every number.
+DEFAULT_EQUIPMENT: tuple[int, int] = (1, 2)
+_EQUIPMENT_NAME = re.compile(r"^peak_(disk|bearing)(\d+)_(.+)$")
+
+
+def equipment_columns(disks: int, bearings: int) -> tuple[Column, ...]:
+    """The per-disk, then per-bearing columns for ``disks`` disks and ``bearings`` bearings.
+
+    ``quantity`` is the template's key; the disk's or bearing's number is in the name only.
+
+    Examples
+    --------
+    >>> [c.name for c in equipment_columns(1, 1)]
+    ['peak_disk1_acc_m_s2', 'peak_disk1_acc_g', 'peak_bearing1_force_n', 'peak_bearing1_journal_m', 'peak_bearing1_journal_ratio']
+    """
+    out = []
+    for table, count in ((_PER_DISK, disks), (_PER_BEARING, bearings)):
+        for k in range(1, count + 1):
+            for quantity, (name, unit, label) in table.items():
+                out.append(Column(name.format(k=k), "double", unit, label.format(k=k), "peak", quantity))
+    return tuple(out)
+
+
+def equipment_column(name: str) -> Column | None:
+    """The column of a per-disk or per-bearing ``name`` of any number (None: not one)."""
+    m = _EQUIPMENT_NAME.match(name)
+    if m is None or int(m.group(2)) < 1:
+        return None
+    k = int(m.group(2))
+    disks, bearings = (k, 0) if m.group(1) == "disk" else (0, k)
+    return next((c for c in equipment_columns(disks, bearings) if c.name == name), None)
+
+
+def output_columns(isolators: Sequence[str] = ISOLATOR_NAMES,
+                   equipment: tuple[int, int] = DEFAULT_EQUIPMENT) -> tuple[Column, ...]:
+    """The outputs of one run, in order, for the given isolator sites and ``equipment``
+    (the numbers of disks and bearings: :func:`equipment_columns`, after the peak journal
+    ratio)."""
 
     def each(quantity: str) -> list[Column]:
         return [isolator_column(quantity, iso) for iso in isolators]
@@ -166,6 +218,7 @@ def output_columns(isolators: Sequence[str] = ISOLATOR_NAMES) -> tuple[Column, .
         _column("peak_drift_ratio", "double", "-", "peak storey drift ratio", "peak"),
         _column("peak_journal_ratio", "double", "-", "peak journal / clearance", "peak"),
         _column("journal_contact", "bool", "-", "journal beyond one clearance (contact)", "flag"),
+        *equipment_columns(*equipment),
         _column("linear_stable", "bool", "-", "linearised system stable at the speed", "flag"),
         _column("linear_max_real_1_s", "double", "1/s", "largest real part, linearised", "peak"),
         _column("linear_linearisation", "string", "-", "linearisation of that real part", "peak"),
@@ -188,8 +241,35 @@ OUTPUT_NAMES: tuple[str, ...] = tuple(c.name for c in OUTPUT_COLUMNS)
 KEY_NAMES: tuple[str, ...] = tuple(c.name for c in KEY_COLUMNS)
 #: Outputs a sweep keeps whatever a study's ``outputs`` selects: what became of the run.
 ALWAYS_KEPT: tuple[str, ...] = tuple(c.name for c in OUTPUT_COLUMNS if c.role in ("status", "bookkeeping"))
-#: Every column of the schema by name (keys and outputs).
-COLUMNS: Mapping[str, Column] = MappingProxyType({c.name: c for c in KEY_COLUMNS + OUTPUT_COLUMNS})
+
+
+class _Columns(Mapping):
+    """Every column by name: the keys, :data:`OUTPUT_COLUMNS`, and the per-disk and
+    per-bearing columns of any number (:func:`equipment_column`)."""
+
+    def __init__(self, columns: Sequence[Column]):
+        self._fixed = {c.name: c for c in columns}
+
+    def __getitem__(self, name: str) -> Column:
+        col = self._fixed.get(name)
+        if col is None and isinstance(name, str):
+            col = equipment_column(name)
+        if col is None:
+            raise KeyError(name)
+        return col
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._fixed or (isinstance(name, str) and equipment_column(name) is not None)
+
+    def __iter__(self):
+        return iter(self._fixed)
+
+    def __len__(self) -> int:
+        return len(self._fixed)
+
+
+#: Every column of the schema by name (keys and outputs; any disk's or bearing's number).
+COLUMNS: Mapping[str, Column] = _Columns(KEY_COLUMNS + OUTPUT_COLUMNS)
 #: Columns renamed so that every name carries its unit (after 0.1.0): old name -> new name. A
 #: table reader (``rfbi show``, ``rfbi plot``) still accepts the old name for one release,
 #: in either direction (an old table read with the new name).

@@ -19,7 +19,7 @@ from ..errors import InputError
 from ..model.reduction import reduce_system, rotor_basis
 from ..model.system import CONFIGURATIONS, ISOLATOR_NAMES, CoupledSystem, Parts, assemble
 from ..motions import G
-from ..outputs import OUTPUT_COLUMNS, run_table
+from ..outputs import equipment_columns, output_columns, run_table
 from ..solve import METHODS, SolverOptions
 from ..solve.base import Excitation, SolveResult
 from ..threads import one_blas_thread
@@ -125,6 +125,7 @@ def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float)
         "peak_drift_ratio": drift / cfg.building.storey_height if cfg.building.storey_height else np.nan,
         "peak_journal_ratio": journal,
         "journal_contact": bool(np.isfinite(journal) and journal > 1.0),
+        **equipment_peaks(pk, parts, equipment_counts(cfg)),
         **linear_stability(system, cfg),
         "bounded": res.bounded,
         "status": res.status,
@@ -148,8 +149,39 @@ def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float)
             "uplift": bool(nmin <= 0.0) if np.isfinite(nmin) else False,
         }
     # the schema's columns, in its order
-    return {col.name: per_isolator[col.isolator][col.quantity] if col.isolator else values[col.quantity]
-            for col in OUTPUT_COLUMNS}
+    return {col.name: per_isolator[col.isolator][col.quantity] if col.isolator
+            else values[col.name if col.quantity.startswith(EQUIPMENT_QUANTITIES) else col.quantity]
+            for col in output_columns(equipment=equipment_counts(cfg))}
+
+
+#: The quantities of the per-disk and per-bearing columns (their values are keyed by name).
+EQUIPMENT_QUANTITIES: tuple[str, ...] = ("peak_disk_acc_each", "peak_bearing_")
+
+
+def equipment_counts(cfg: Config) -> tuple[int, int]:
+    """The numbers of disks and bearings a config's rows have columns for."""
+    return len(cfg.machine.disks), len(cfg.machine.bearings)
+
+
+def equipment_peaks(pk: Mapping[str, tuple[float, float]], parts: Parts, counts: tuple[int, int]) -> dict:
+    """The per-disk and per-bearing columns (:func:`~rfbi_cli.outputs.equipment_columns`)
+    from the peaks of the channels ``disk_K_acc``, ``bearing_K_force`` and ``journal_K``
+    (K from 0); NaN for a rigid machine, and for the ratio of a bearing without clearance."""
+    rotor = parts.rotor
+    out: dict = {}
+    for col in equipment_columns(*counts):
+        out[col.name] = np.nan
+    if rotor is None:
+        return out
+    for k in range(min(counts[0], len(rotor.disks))):
+        acc = pk.get(f"disk_{k}_acc", (np.nan, 0.0))[0]
+        out[f"peak_disk{k + 1}_acc_m_s2"], out[f"peak_disk{k + 1}_acc_g"] = acc, acc / G
+    for k, b in enumerate(rotor.bearings[:counts[1]]):
+        journal = pk.get(f"journal_{k}", (np.nan, 0.0))[0]
+        out[f"peak_bearing{k + 1}_force_n"] = pk.get(f"bearing_{k}_force", (np.nan, 0.0))[0]
+        out[f"peak_bearing{k + 1}_journal_m"] = journal
+        out[f"peak_bearing{k + 1}_journal_ratio"] = journal / b.clearance if b.clearance else np.nan
+    return out
 
 
 def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS), *, history: bool = False,

@@ -213,12 +213,34 @@ class CoupledSystem:
                     e = zero.copy()
                     e[lay.q[dof(b.node, c)]] = 1.0
                     add(f"journal_{k}_{comp}", z=e)
+            self._equipment_outputs(add)
         for j, iso in zip(self.isolator_dofs, self.isolators):
             add(f"normal_{iso.name}", a=self.normal.copy(), u=np.array([0.0, iso.carried_mass, iso.carried_mass * G]))
             e = zero.copy()
             e[j] = -iso.stiffness
             add(f"stick_force_{iso.name}", z=e, a=-self.M[j].copy(), u=np.array([-self.Px[j], -self.Py[j], 0.0]))
         return out
+
+    def _equipment_outputs(self, add) -> None:
+        """Every disk's absolute x-acceleration (``disk_K_acc``, K = 0.. in the rotor's
+        order; reported peaks, refined like ``disk_acc``) and every bearing's dynamic force
+        on its journal, ``bearing_K_force_x`` / ``_y`` = the bearing's scaled ``K_b`` and
+        ``C_b`` at the speed times the journal's displacement and velocity relative to the
+        machine's mat (the peak tracker pairs them into the force's magnitude
+        ``bearing_K_force``, as it pairs a journal's components into its eccentricity)."""
+        lay, rotor = self.layout, self.parts.rotor
+        zero = np.zeros(lay.n)
+        for k, d in enumerate(rotor.disks):
+            a_row, u_row = self.abs_acc_row(int(lay.q[dof(d.node, UX)]))
+            add(f"disk_{k}_acc", a=a_row, u=u_row, refine=True)
+        for k, b in enumerate(rotor.bearings):
+            kb, cb = b.coefficients(self.omega)
+            cols = [lay.q[dof(b.node, UX)], lay.q[dof(b.node, UY)]]
+            for r, comp in enumerate(("x", "y")):
+                ez, ev = zero.copy(), zero.copy()
+                ez[cols] = rotor.bearing_stiffness_scale * np.asarray(kb)[r]
+                ev[cols] = rotor.bearing_damping_scale * np.asarray(cb)[r]
+                add(f"bearing_{k}_force_{comp}", z=ez, v=ev)
 
     def floor_body(self, floor: int) -> int:
         """Body row of floor ``floor`` (0 = the building mat)."""

@@ -58,11 +58,17 @@ class SolverOptions:
     compiled: bool = True  # exact method: the compiled inner loop (False: the pure-Python one)
 
 
+#: Channels ``<base>_x`` / ``<base>_y`` with these prefixes are also tracked as the
+#: magnitude ``<base>``: a journal's eccentricity, a bearing's force.
+PAIRED: tuple[str, ...] = ("journal_", "bearing_")
+
+
 class PeakTracker:
     """Running maxima of |y| for every output channel, with their times.
 
     Channels named ``journal_K_x`` / ``journal_K_y`` are also combined into the orbit radius
-    ``journal_K`` (its peak is the largest distance of the journal from its centre).
+    ``journal_K`` (its peak is the largest distance of the journal from its centre), and
+    likewise every pair of :data:`PAIRED` channels (``bearing_K_force``).
 
     Given ``limits`` (the run's journal limits, ``(x channel, y channel, limit)``), the
     peaks are those *up to the divergence*: the first sample with a journal beyond its
@@ -79,7 +85,7 @@ class PeakTracker:
         self.time = np.zeros(len(names))
         self.journals: list[tuple[str, int, int]] = []
         for n in names:
-            if n.startswith("journal_") and n.endswith("_x"):
+            if n.startswith(PAIRED) and n.endswith("_x"):
                 base = n[:-2]
                 self.journals.append((base, names.index(n), names.index(base + "_y")))
         self.journal_peak = np.zeros(len(self.journals))

@@ -21,7 +21,7 @@ from ..config import Config
 from ..config.loader import Provenance, _data_path, _field_names, _message, apply_set, deep_merge, dotted, read_yaml, validate
 from ..errors import InputError
 from ..model.system import CONFIGURATIONS
-from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES
+from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES, equipment_column
 from .expand import Case, Expander, duplicate_cases
 
 #: A study of more cases than this needs ``max_cases:`` in the file or ``--yes``.
@@ -301,7 +301,7 @@ def load_study(path: str | Path, *, yes: bool = False, progress: bool = False) -
         import difflib
 
         for i, name in enumerate(spec.outputs):
-            if name not in OUTPUT_NAMES:
+            if name not in OUTPUT_NAMES and equipment_column(name) is None:
                 close = difflib.get_close_matches(name, OUTPUT_NAMES, n=1, cutoff=0.5)
                 hint = f"; did you mean '{close[0]}'?" if close else ""
                 raise InputError(f"unknown output{hint}", src, f"outputs.{i}", lines.get(("outputs", i)))

@@ -27,7 +27,7 @@ from ..case.excitation import check_records
 from ..config import Config
 from ..errors import InputError, interrupt_code
 from ..io import metadata_json
-from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES, RESULT_STATUSES, arrow_fields
+from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES, RESULT_STATUSES, arrow_fields, output_columns
 from .dispatch import ExecutorLost, check_executor_options, make_executor
 from .ids import UnitIds, case_id
 from .shard import shard_units, task_costs
@@ -113,7 +113,7 @@ def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> P
     records: dict[str, str] = {}
     base_dir = study.path.parent
     params = study.parameters
-    outputs = study.spec.outputs or OUTPUT_NAMES
+    outputs = study.spec.outputs or study_outputs(study.configs)
     outputs = list(dict.fromkeys(list(outputs) + list(ALWAYS_KEPT)))
     hist_dir = out_dir / "histories"
     confs = list(study.spec.configurations)
@@ -148,6 +148,14 @@ def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> P
     keep = shard_units(tasks, *shard)
     return Plan(study, {u: r for u, r in full.rows.items() if u in keep}, {u: t for u, t in tasks.items() if u in keep},
                 records, full.schema, outputs, shard, full.study_rows, full.study_units, full.rows)
+
+
+def study_outputs(configs: list[Config]) -> list[str]:
+    """The output columns of a study's rows: :data:`OUTPUT_NAMES`, with the per-disk and
+    per-bearing columns for the most disks and bearings any of its cases has."""
+    counts = [(len(c.machine.disks), len(c.machine.bearings)) for c in configs]
+    most = (max((d for d, _ in counts), default=0), max((b for _, b in counts), default=0))
+    return [c.name for c in output_columns(equipment=most)] if counts else list(OUTPUT_NAMES)
 
 
 def _without_provenance(cfg: Config) -> Config:
