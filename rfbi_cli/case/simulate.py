@@ -50,6 +50,7 @@ def _system_key(cfg: Config, configuration: str) -> str:
     dump = cfg.model_dump(mode="json")
     dump.pop("excitation")
     dump.pop("solver")
+    dump.pop("spectra", None)
     return digest({"configuration": configuration, "config": dump, "rotor_modes": cfg.solver.rotor_modes})
 
 

@@ -210,15 +210,70 @@ class Solver(Strict):
         raise ValueError(f"a number of rotor modes from 1 to {MAX_ROTOR_MODES}, or 'full'")
 
 
+#: Where a floor response spectrum can be taken (``floor_K`` names floor K of the building).
+SPECTRA_LOCATIONS: tuple[str, ...] = ("ground", "floor", "mat")
+
+
+class Spectra(Strict):
+    """Floor response spectra of a run (opt-in): pseudo-acceleration spectra of the absolute
+    acceleration at each location (docs/ground-motions.md)."""
+
+    periods: Union[list[float], str] = _f(
+        "0.01:10:100", "s", "periods: a list [T1, T2, ...] (each 0 to 100 s; 0 gives the peak acceleration), or "
+        "'LO:HI:N', N periods log-spaced from LO to HI")
+    damping: list[float] = _f([0.05], "-", "damping ratios of the oscillators, each 0 <= zeta < 1")
+    locations: list[str] = _f(
+        list(SPECTRA_LOCATIONS), "-", "where: 'ground' (the input), 'floor' (floor N, the machine's), 'mat' (the "
+        "machine's mat), 'floor_K' (floor K of the building, 1..storeys)")
+
+    @field_validator("periods")
+    @classmethod
+    def _periods(cls, value: Any) -> Any:
+        from ..motions.spectra import period_grid
+
+        period_grid(value)  # a ValueError names what is wrong
+        return value
+
+    @field_validator("damping")
+    @classmethod
+    def _damping(cls, value: list[float]) -> list[float]:
+        if not value or any(not 0.0 <= z < 1.0 for z in value):
+            raise ValueError(f"a non-empty list of damping ratios 0 <= zeta < 1, got {value}")
+        return value
+
+    @field_validator("locations")
+    @classmethod
+    def _locations(cls, value: list[str]) -> list[str]:
+        for loc in value:
+            k = loc[len("floor_"):] if loc.startswith("floor_") else ""
+            if loc not in SPECTRA_LOCATIONS and not (k.isdigit() and int(k) >= 1):
+                raise ValueError(f"locations among {', '.join(SPECTRA_LOCATIONS)} or floor_K (K >= 1), got {loc!r}")
+        if not value or len(set(value)) != len(value):
+            raise ValueError(f"a non-empty list of distinct locations, got {value}")
+        return value
+
+
 class Config(Strict):
-    """The whole case: machine, building, isolators, excitation, solver."""
+    """The whole case: machine, building, isolators, excitation, solver (and, opt-in, the
+    floor response spectra of a run)."""
 
     machine: Machine = Field(default_factory=Machine)
     building: Building = Field(default_factory=Building)
     isolators: Isolators = Field(default_factory=Isolators)
     excitation: Excitation = Field(default_factory=Excitation)
     solver: Solver = Field(default_factory=Solver)
+    spectra: Spectra | None = Field(None, description="floor response spectra of each run (null: none)")
     _where: Any = PrivateAttr(default=None)  # the loader's Provenance: key path -> (file, line)
+
+    @model_serializer(mode="wrap")
+    def _no_spectra(self, handler: SerializerFunctionWrapHandler, info: SerializationInfo) -> dict[str, Any]:
+        """No ``spectra`` section is left out of a JSON dump (run ids, echoed configs): the
+        spectra are computed from a run and do not change it, so configs keep the dumps they
+        had before the key existed. Python dumps keep it."""
+        out = handler(self)
+        if info.mode == "json" and out.get("spectra") is None:
+            out.pop("spectra", None)
+        return out
 
     def locate(self, *path: Any) -> tuple[str, int | None]:
         """``(source, line)`` a key path came from (``("config", None)`` for a default)."""

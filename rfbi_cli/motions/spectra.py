@@ -57,6 +57,33 @@ def default_periods(n: int = 100, lo: float = 0.01, hi: float = 10.0) -> FloatAr
     return np.geomspace(lo, hi, n)
 
 
+def period_grid(spec: str | Sequence[float]) -> FloatArray:
+    """Periods from a list, or from ``'LO:HI:N'`` (N log-spaced from LO to HI s).
+
+    :class:`ValueError` names what is wrong (a config validator passes it on).
+
+    Examples
+    --------
+    >>> period_grid("0.1:10:3").round(6).tolist(), period_grid([0.0, 0.5]).tolist()
+    ([0.1, 1.0, 10.0], [0.0, 0.5])
+    """
+    if isinstance(spec, str):
+        parts = spec.split(":")
+        try:
+            lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
+            if len(parts) != 3:
+                raise ValueError
+        except (ValueError, IndexError):
+            raise ValueError(f"LO:HI:N (N log-spaced periods from LO to HI s), got {spec!r}") from None
+        if not (0.0 < lo < hi <= 100.0 and 2 <= n <= 10000):
+            raise ValueError(f"LO:HI:N with 0 < LO < HI <= 100 s and 2 <= N <= 10000, got {spec!r}")
+        return np.geomspace(lo, hi, n)
+    values = np.asarray(list(spec), dtype=np.float64)
+    if values.size == 0 or not np.all(np.isfinite(values)) or np.any(values < 0.0) or np.any(values > 100.0):
+        raise ValueError(f"a non-empty list of periods from 0 to 100 s, got {list(spec)}")
+    return values
+
+
 @dataclass(frozen=True, eq=False)
 class Spectrum:
     """A pseudo-acceleration response spectrum of one motion.
@@ -128,6 +155,8 @@ def _peaks_kernel(time, acc, omega, zeta, nsub, out):  # pragma: no cover - comp
         last_hs = -1.0
         for i in range(time.size - 1):
             h = time[i + 1] - time[i]
+            if h <= 0.0:  # a jump of the input at one instant: the state is unchanged across it
+                continue
             hs = h / n
             a_start = acc[i]
             k = (acc[i + 1] - a_start) / h
@@ -177,7 +206,8 @@ def oscillator_peaks(
 ) -> FloatArray:
     """``max |u|`` (m) of oscillators of ``periods`` x ``damping`` under ``acc`` (m/s^2).
 
-    ``time`` and ``acc`` are the breakpoints of a piecewise-linear input; shape of the result
+    ``time`` and ``acc`` are the breakpoints of a piecewise-linear input (non-decreasing
+    times; two samples at one time are a jump of the input there); shape of the result
     ``(n_damping, n_periods)``. A period of 0 gives ``max |acc| / omega^2 -> 0`` (use
     :func:`response_spectrum` for Sa, which takes the limit).
     """
@@ -186,7 +216,8 @@ def oscillator_peaks(
     time = np.asarray(time, dtype=np.float64)
     acc = np.asarray(acc, dtype=np.float64)
     # the input ramps to zero over one last interval after the record
-    time = np.append(time, time[-1] + (time[-1] - time[-2]))
+    steps = np.diff(time)
+    time = np.append(time, time[-1] + (steps[steps > 0][-1] if np.any(steps > 0) else 1.0))
     acc = np.append(acc, 0.0)
     zz, tt = np.meshgrid(damping, periods, indexing="ij")
     positive = tt > 0.0

@@ -28,13 +28,15 @@ def effective_config(cfg: Config, configuration: str) -> dict[str, Any]:
     """The config as it matters to ``configuration``: an isolator it lacks is reset to
     the defaults, so that (for example) ``fixed`` is one run whatever the friction.
     ``solver.rotor_modes: full`` is left out: the full model's runs keep the ids they had
-    before the reduced rotor basis existed (their results are the same)."""
+    before the reduced rotor basis existed (their results are the same); so is the
+    ``spectra`` section (computed from a run, it does not change it)."""
     dump = cfg.model_dump(mode="json")
     defaults = json.loads(_default_isolators())
     for name, present in zip(ISOLATOR_NAMES, CONFIGURATIONS[configuration]):
         if not present:
             dump["isolators"][name] = defaults[name]
     dump["solver"].pop("output_dt", None)
+    dump.pop("spectra", None)  # computed from the run: it does not change it
     for name in [n for n, v in dump["solver"].items() if _omitted("Solver", n, v)]:  # (:data:`OMITTED`)
         dump["solver"].pop(name)
     return dump
@@ -121,7 +123,7 @@ class UnitIds:
         import hashlib
 
         sections = {name: self._canon(getattr(cfg, name), ("output_dt",) if name == "solver" else ())
-                    for name in type(cfg).model_fields if name != "isolators"}
+                    for name in type(cfg).model_fields if name not in ("isolators", "spectra")}
         iso = {name: self._canon(getattr(cfg.isolators, name)) for name in type(cfg.isolators).model_fields}
         rkey = tuple(sorted(records.items()))
         tail = self._tails.get(rkey)

@@ -18,6 +18,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..config import Config
+from ..config.schema import Spectra
 from ..config.loader import Provenance, _data_path, _field_names, _message, apply_set, deep_merge, dotted, read_yaml, validate
 from ..errors import InputError
 from ..model.system import CONFIGURATIONS
@@ -45,6 +46,8 @@ class StudySpec(BaseModel):
     configurations: list[ConfigurationName] = Field(default_factory=lambda: list(CONFIGURATIONS), min_length=1)
     outputs: list[str] | None = Field(None, description="peak columns to keep (default: all)")
     histories: bool = Field(False, description="also write every case's time histories")
+    spectra: Spectra | None = Field(None, description="floor response spectra of every run: {periods, damping, "
+                                    "locations} (default: the base config's spectra section; none)")
     time_limit: float = Field(600.0, gt=0, description="per-case wall-time limit [s]")
     sweep: Any = Field(None, description="grid / zip / cases (see rfbi_cli.study.expand)")
     max_cases: int | None = Field(None, ge=1, description=f"the most cases the sweep may expand to (a study over "

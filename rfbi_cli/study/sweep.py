@@ -31,7 +31,10 @@ from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES, RESULT_STAT
 from .dispatch import ExecutorLost, check_executor_options, make_executor
 from .ids import UnitIds, case_id
 from .shard import shard_units, task_costs
+from ..case.floor_spectra import check_locations
+from ..config.schema import Spectra
 from .spec import Study
+from .spectra_table import SpectraWriter, finish_spectra, reconcile_spectra
 from .store import ResultStore, new_table_id, part_metadata
 from .worker import UnitTask, prepare_worker
 
@@ -49,6 +52,7 @@ class Plan:
     study_rows: int = 0  # rows and units of the whole study (equal to the plan's unless sharded)
     study_units: int = 0
     whole: dict[str, list[dict[str, Any]]] = field(default_factory=dict, repr=False)  # the whole study's rows
+    spectra: Spectra | None = None  # the floor spectra every ok run gets (spectra_table)
 
     @property
     def study_templates(self) -> dict[str, list[dict[str, Any]]]:
@@ -117,6 +121,7 @@ def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> P
     outputs = list(dict.fromkeys(list(outputs) + list(ALWAYS_KEPT)))
     hist_dir = out_dir / "histories"
     confs = list(study.spec.configurations)
+    spectra = study_spectra(study)
     ids = UnitIds()
     parsed: set = set()
     for i, (case, cfg) in enumerate(zip(study.cases, study.configs, strict=True)):
@@ -132,7 +137,7 @@ def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> P
                 tasks[uid] = UnitTask(
                     uid, conf, sent,
                     str(hist_dir / f"{uid}.parquet") if study.spec.histories else None,
-                    study.spec.time_limit, str(base_dir),
+                    study.spec.time_limit, str(base_dir), spectra,
                 )
             rows[uid].append({"case_index": i, "case_id": cid, "configuration": conf,
                               "configuration_index": ci, "unit_id": uid,
@@ -141,13 +146,30 @@ def plan(study: Study, out_dir: Path, shard: tuple[int, int] | None = None) -> P
     for p in params:
         fields.append(pa.field(p, _param_type([c.get(p) for c in study.cases])))
     fields += arrow_fields(outputs)
-    full = Plan(study, dict(rows), tasks, records, pa.schema(fields), outputs)
+    full = Plan(study, dict(rows), tasks, records, pa.schema(fields), outputs, spectra=spectra)
     full.study_rows, full.study_units = full.n_rows, len(tasks)
     if shard is None:
         return full
     keep = shard_units(tasks, *shard)
     return Plan(study, {u: r for u, r in full.rows.items() if u in keep}, {u: t for u, t in tasks.items() if u in keep},
-                records, full.schema, outputs, shard, full.study_rows, full.study_units, full.rows)
+                records, full.schema, outputs, shard, full.study_rows, full.study_units, full.rows, spectra)
+
+
+def study_spectra(study: Study) -> Spectra | None:
+    """The floor spectra a study asks for: its ``spectra`` key, else its base config's
+    ``spectra`` section; every ``floor_K`` checked against every case's building."""
+    spec = study.spec.spectra
+    key = "spectra.locations"
+    if spec is None and study.configs:
+        spec, key = study.configs[0].spectra, "base: spectra.locations"
+    if spec is not None:
+        for storeys in sorted({c.building.storeys for c in study.configs}):
+            try:
+                check_locations(spec, storeys)
+            except InputError as err:
+                raise InputError(err.message, str(study.path), f"{key}{err.key[len('spectra.locations'):]}",
+                                 study.lines.get(("spectra", "locations"))) from None
+    return spec
 
 
 def study_outputs(configs: list[Config]) -> list[str]:
@@ -258,6 +280,7 @@ def sweep_study(study: Study, out_dir: Path, *, executor: str = "process", jobs:
         for part, dest, why in store.set_aside_damaged():
             print(f"rfbi: {part}: {why}; moved to {dest}, its rows are computed again", file=sys.stderr, flush=True)
         rec = reconcile(store, p, force)
+        reconcile_spectra(out_dir, p.spectra, rec.done, rec.meta)  # (ok runs without their spectra run again)
         summary = _run(p, store, rec, executor=executor, jobs=jobs, scheduler=scheduler, progress=progress,
                        flush_every=flush_every, flush_seconds=flush_seconds)
     summary.wall_time_s = time.perf_counter() - t0
@@ -356,6 +379,7 @@ def _run(p: Plan, store: ResultStore, rec: Reconciled, *, executor: str, jobs: i
         bar = tqdm(total=len(todo), unit="run", desc=f"{p.study.name} (runs)", dynamic_ncols=True, file=sys.stderr)
     last_flush = time.monotonic()
     ex = make_executor(executor, jobs, scheduler, prepare_worker) if todo else None
+    spectra = SpectraWriter(store.dir, meta, p.spectra) if p.spectra is not None else None
     interrupted = False
     stop_code = 130
     lost = None
@@ -364,6 +388,8 @@ def _run(p: Plan, store: ResultStore, rec: Reconciled, *, executor: str, jobs: i
         if ex is not None:
             for task, result in ex.run(todo):
                 ran += 1
+                if spectra is not None:
+                    spectra.add(task.unit_id, task.configuration, result)
                 statuses[result.get("status") or "failed"] += 1
                 if result.get("status") not in RESULT_STATUSES:
                     failed += 1
@@ -376,6 +402,8 @@ def _run(p: Plan, store: ResultStore, rec: Reconciled, *, executor: str, jobs: i
                     bar.update(1)
                     bar.set_postfix(failed=failed, refresh=False)
                 if len(buffer) >= flush_every or time.monotonic() - last_flush > flush_seconds:
+                    if spectra is not None:  # a run's spectra before its rows (spectra_table)
+                        spectra.flush()
                     store.write(buffer, p.schema, meta)
                     buffer, last_flush = [], time.monotonic()
     except KeyboardInterrupt as exc:  # Ctrl-C, SIGTERM, SIGHUP (errors.Interrupted)
@@ -385,11 +413,15 @@ def _run(p: Plan, store: ResultStore, rec: Reconciled, *, executor: str, jobs: i
     finally:
         if ex is not None:
             ex.close()
+        if spectra is not None:
+            spectra.flush()
         store.write(buffer, p.schema, meta)
         if bar is not None:
             bar.close()
     if not interrupted and lost is None:
         finish(store, p.schema, meta)
+        if p.spectra is not None:
+            finish_spectra(store.dir, meta, p.spectra)
     return SweepSummary(store.dir, p.n_rows, len(p.tasks), ran, len(p.tasks) - len(todo), failed, 0.0,
                         interrupted, stop_code, lost, len(todo) - ran, dict(statuses), p.shard, p.row_keys(),
                         rec.reused, rec.added, rec.dropped, rec.changed)

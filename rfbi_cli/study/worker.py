@@ -21,6 +21,7 @@ from ..outputs import OUTPUT_NAMES
 
 if TYPE_CHECKING:
     from ..config import Config
+    from ..config.schema import Spectra
     from ..solve.base import Excitation
 
 #: Test aid: ``RFBI_TEST_FAULTS='{"machine.speed_rpm=1234": "kill"}'`` makes the worker
@@ -39,6 +40,7 @@ class UnitTask:
     history_path: str | None = None
     time_limit: float = 600.0
     base_dir: str | None = None
+    spectra: Spectra | None = None  # the floor spectra to compute (returned under SPECTRA_KEY)
 
 
 #: Coupled systems (with their phase decompositions) this process has built, by what
@@ -112,11 +114,17 @@ def run_unit(task: UnitTask) -> dict[str, Any]:
         if action and action.startswith("sleep:"):  # a slow run, so that a test can interrupt it
             time.sleep(float(action.partition(":")[2]))
         exc = _excitation(cfg, task.base_dir)
-        cases = run_case(cfg, [task.configuration], history=task.history_path is not None, excitation=exc,
+        history = task.history_path is not None or task.spectra is not None
+        cases = run_case(cfg, [task.configuration], history=history, excitation=exc,
                          time_limit=task.time_limit, system_cache=_SYSTEMS, phase_cache=_PHASES)
         while len(_SYSTEMS) > 16:  # least recently added first
             _SYSTEMS.pop(next(iter(_SYSTEMS)))
         row = cases[0].row
+        if task.spectra is not None and row["status"] == "ok":  # a run that did not end ok has none
+            from ..case.floor_spectra import floor_spectra
+            from .spectra_table import SPECTRA_KEY
+
+            row[SPECTRA_KEY] = floor_spectra(cases[0].result.history, exc, task.spectra).columns()
         if task.history_path is not None:
             from ..tables import write_table
 
