@@ -9,6 +9,9 @@ the spectrum (:func:`~rfbi_cli.motions.spectra.spectrum_of`, Nigam-Jennings) is 
 piecewise-linear function through those samples. Between samples the true response is
 curved: the spectrum converges as ``solver.substeps`` grows (a test holds the default to a
 finer output step). The ground spectrum is that of the input itself (its own breakpoints).
+After the run every location's acceleration ramps to zero over the input's last interval
+and the oscillator's free vibration is followed (as for a record's spectrum): a location
+still shaking at the window's end is treated as the input is.
 
 ``ground`` is the horizontal input, ``floor`` the machine's floor N (``machine_floor_acc``),
 ``mat`` the machine's mat (``machine_mat_acc``) and ``floor_K`` floor K (``floor_K_acc``),
@@ -87,7 +90,13 @@ def location_history(history: dict[str, np.ndarray], excitation: Excitation,
         raise InputError(f"the run has no output {channel!r} for the spectrum at {location!r}", key="spectra.locations")
     t = np.asarray(history["time"], dtype=float)
     order = np.argsort(t, kind="stable")
-    return t[order], np.asarray(history[channel], dtype=float)[order]
+    t, a = t[order], np.asarray(history[channel], dtype=float)[order]
+    # after the run, the acceleration ramps to zero over the input's last interval, as the
+    # input's own does (spectrum_of), so that every location's tail is treated alike
+    last = float(excitation.t[-1] - excitation.t[-2]) if len(excitation.t) > 1 else 0.0
+    if last > 0 and t.size:
+        t, a = np.append(t, t[-1] + last), np.append(a, 0.0)
+    return t, a
 
 
 def floor_spectra(history: dict[str, np.ndarray], excitation: Excitation, spec: Spectra) -> FloorSpectra:
