@@ -113,14 +113,17 @@ def _tables(st: ResultStore) -> list[pa.Table]:
 
 
 def reconcile_spectra(out_dir: Path, spec: Spectra | None, done: dict[str, dict[str, Any]],
-                      meta: dict[str, Any], stage: str = "spectra-reconcile") -> int:
-    """Make the spectra table that of the reconciled peaks table (``done``: unit id -> a
-    row of each run the table keeps), before any run; the caller holds the directory's lock.
+                      meta: dict[str, Any], units: Iterable[str], stage: str = "spectra-reconcile") -> int:
+    """Make the spectra table that of the reconciled peaks table, before any run; the
+    caller holds the directory's lock. ``done``: unit id -> a row, of each run finished in
+    the table found; ``units``: the runs of the study.
 
-    Keeps the spectra of the runs in ``done`` (computed with the settings ``spec``), drops
-    the others, and, with ``spec``, removes from ``done`` every ``ok`` run without spectra,
-    so that it runs again (its peak rows are kept as they are). Returns how many.
+    Keeps the spectra of the study's runs in ``done`` (computed with the settings ``spec``),
+    drops the others, and, with ``spec``, removes from ``done`` every ``ok`` run of the study
+    without spectra, so that it runs again (its peak rows are kept as they are). Returns how
+    many.
     """
+    units = set(units)
     st = spectra_store(out_dir)
     if spec is None and not st.dir.is_dir():
         return 0
@@ -128,7 +131,7 @@ def reconcile_spectra(out_dir: Path, spec: Spectra | None, done: dict[str, dict[
     want = spec_json(spec)
     keep = [t for t in tables if spec is None or part_metadata(t).get("spectra") == want]
     old = pa.concat_tables(keep) if keep else schema().empty_table()
-    ok = [u for u, r in done.items() if r.get("status") == "ok"]
+    ok = [u for u, r in done.items() if r.get("status") == "ok" and u in units]
     kept = old.filter(pc.is_in(old.column("unit_id"), value_set=pa.array(ok, type=pa.string())))
     if kept.num_rows:  # one row per key: the last written
         frame = kept.to_pandas().drop_duplicates(KEY, keep="last")

@@ -280,7 +280,7 @@ def sweep_study(study: Study, out_dir: Path, *, executor: str = "process", jobs:
         for part, dest, why in store.set_aside_damaged():
             print(f"rfbi: {part}: {why}; moved to {dest}, its rows are computed again", file=sys.stderr, flush=True)
         rec = reconcile(store, p, force)
-        reconcile_spectra(out_dir, p.spectra, rec.done, rec.meta)  # (ok runs without their spectra run again)
+        reconcile_spectra(out_dir, p.spectra, rec.done, rec.meta, p.study_templates)  # (ok runs without their spectra run again)
         summary = _run(p, store, rec, executor=executor, jobs=jobs, scheduler=scheduler, progress=progress,
                        flush_every=flush_every, flush_seconds=flush_seconds)
     summary.wall_time_s = time.perf_counter() - t0
