@@ -120,3 +120,23 @@ def spectra_frame(runs: Sequence[tuple[str, FloorSpectra]]):
         frames.append(pd.DataFrame({"configuration": configuration, **cols}))
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(
         columns=["configuration", "location", "damping", "period_s", "sa_g", "sa_m_s2"])
+
+
+def format_spectra(runs: Sequence[tuple[str, FloorSpectra]]) -> str:
+    """What ``rfbi run`` prints of its floor spectra: per location (rows) and configuration
+    (columns), the largest Sa over the periods and its period, at each damping ratio."""
+    if not runs:
+        return "floor spectra: none (no run ended ok)"
+    first = runs[0][1]
+    width = max(18, *(len(c) + 2 for c, _ in runs))
+    lines = []
+    for d, zeta in enumerate(first.damping):
+        lines.append(f"floor spectra, {zeta:.0%} damping: largest Sa [g] (at T [s])")
+        lines.append(f"{'':32}" + "".join(f"{c:>{width}}" for c, _ in runs))
+        for i, loc in enumerate(first.locations):
+            cells = []
+            for _, fs in runs:
+                j = int(np.argmax(fs.sa_g[i, d]))
+                cells.append(f"{fs.sa_g[i, d, j]:.4f} ({fs.periods[j]:.3g})")
+            lines.append(f"{loc:32}" + "".join(f"{c:>{width}}" for c in cells))
+    return "\n".join(lines)

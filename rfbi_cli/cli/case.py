@@ -124,6 +124,22 @@ def threshold(
     typer.echo(time_threshold(cfg_at, configuration, low, high, tolerance=tolerance, tail=tail, log=log).summary())
 
 
+def _spectra_settings(cfg, out: Optional[Path]):
+    """The floor spectra ``rfbi run`` computes: the config's ``spectra`` section, or its
+    defaults when only ``--spectra FILE`` asks (None: none); ``floor_K`` checked."""
+    from ..case.floor_spectra import check_locations
+    from ..config.schema import Spectra
+
+    spec = cfg.spectra if cfg.spectra is not None else (Spectra() if out is not None else None)
+    if spec is not None:
+        try:
+            check_locations(spec, cfg.building.storeys)
+        except InputError as err:
+            source, line = cfg.locate("spectra", "locations")
+            raise InputError(err.message, source, err.key, line) from None
+    return spec
+
+
 @app.command(short_help="One case: its time response and peaks.")
 def run(
     case: Annotated[Optional[Path], typer.Argument(metavar="CASE", help="Case YAML (a config); more with --config.")] = None,
@@ -137,6 +153,7 @@ def run(
     out: Annotated[Optional[Path], typer.Option(metavar="FILE", help="Write the peaks as JSON.")] = None,
     history: Annotated[Optional[Path], typer.Option(metavar="FILE", help="Write time histories (.parquet or .csv).")] = None,
     output_dt: Annotated[Optional[float], typer.Option(metavar="SECONDS", help="Step of the written histories [s] (solver.output_dt).")] = None,
+    spectra: Annotated[Optional[Path], typer.Option(metavar="FILE", help="Write floor response spectra (.parquet or .csv; settings: the config's spectra section, or its defaults).")] = None,
 ) -> None:
     """Run one case: the seismic time response and its peaks (docs/model.md section 7).
 
@@ -148,6 +165,7 @@ def run(
       rfbi run --set isolators.machine.mu=0.05 --set building.period=0.5 \\
           --out peaks.json
       rfbi run --set machine.speed_rpm=2300 --history history.parquet
+      rfbi run --set spectra.damping=[0.02,0.05] --spectra floors.csv
     """
     from ..config import load_config
     from ..case.excitation import make_excitation
@@ -166,13 +184,25 @@ def run(
     cfg = load_config(files, sets)
     check_output_file(out, "out")  # before any work: nothing is computed for nothing
     check_output_file(history, "history", TABLE_SUFFIXES)
+    check_output_file(spectra, "spectra", TABLE_SUFFIXES)
+    spec = _spectra_settings(cfg, spectra)
     confs = configuration or list(CONFIGURATIONS)
     base_dir = case.parent if case else None
     exc = make_excitation(cfg, base_dir)
-    cases = run_case(cfg, confs, history=history is not None, excitation=exc, base_dir=base_dir)
+    cases = run_case(cfg, confs, history=history is not None or spec is not None, excitation=exc, base_dir=base_dir)
     typer.echo(f"excitation: {exc.name}, {exc.duration:g} s; {cfg.machine.speed_rpm:g} rpm; "
                f"T_s = {cfg.building.period:g} s; method {cfg.solver.method}")
     typer.echo(format_peaks(cases, exc))
+    if spec is not None:
+        from ..case.floor_spectra import floor_spectra, format_spectra, spectra_frame
+
+        runs = [(c.configuration, floor_spectra(c.result.history, exc, spec)) for c in cases if c.row["status"] == "ok"]
+        typer.echo(format_spectra(runs))
+        if spectra is not None:
+            from ..tables import write_table
+
+            write_table(spectra_frame(runs), spectra, {"package_version": __version__, "excitation": exc.name,
+                                                       "spectra": spec.model_dump(mode="json")})
     if out is not None:
         from ..case.summary import run_payload
         from ..io import PUBLIC, write_json

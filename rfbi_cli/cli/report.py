@@ -68,6 +68,56 @@ def _where_title(title: str, filters: dict[str, list[str]]) -> str:
     return title + " (" + ", ".join(f"{k} = {','.join(v)}" for k, v in filters.items()) + ")"
 
 
+@app.command("plot-spectra", short_help="Floor response spectra of a study, per configuration.")
+def plot_spectra(
+    results: Annotated[Path, typer.Argument(metavar="RESULTS", help="A results directory written by rfbi sweep of a study with spectra:.")],
+    damping: Annotated[Optional[float], typer.Option(metavar="ZETA", help="Damping ratio of the curves (default: the table's first).")] = None,
+    hue: Annotated[Optional[str], typer.Option(metavar="KEY", help="Parameter drawn as one curve per value (default: the first swept one, e.g. building.period).")] = None,
+    location: Annotated[
+        Optional[list[str]], typer.Option("--location", metavar="NAME", help="Location(s) drawn, one panel column each (repeatable; default: all but ground).")
+    ] = None,
+    stat: Annotated[str, typer.Option(metavar="NAME", help="With several records per point: mean, median or max over them (with the 16-84 % band).")] = "mean",
+    where: Annotated[
+        Optional[list[str]],
+        typer.Option("--where", metavar="KEY=VALUE", help="Keep rows with KEY=VALUE[,VALUE...] (repeatable), e.g. configuration=fixed."),
+    ] = None,
+    title: Annotated[Optional[str], typer.Option(metavar="TEXT", help="Figure title (default: the study's name).")] = None,
+    out: OutOpt = None,
+) -> None:
+    """Floor response spectra: one panel per configuration (rows) and location (columns),
+    one curve per value of --hue, the ground input's spectrum dashed for reference.
+
+    Parameters other than --hue with several values are held at their first (the title
+    says so; --where chooses). Up to 8 values of --hue are drawn, spread over its range.
+
+    \b
+    Examples:
+      rfbi plot-spectra results/suite --out floor-spectra.png
+      rfbi plot-spectra results/suite --where building.period=0.2,1.0 \\
+          --where configuration=fixed,rotor-rfbi-structure --damping 0.02 --out fs.pdf
+    """
+    from ..plots import save_figure
+    from ..plots.floor_spectra import floor_spectra_figure
+    from ..plots.results import apply_where, parse_where, study_title
+    from ..study.spectra_table import read_spectra
+    from ..study.store import ResultStore
+
+    if not results.is_dir():
+        from ..errors import InputError
+
+        raise InputError("no such results directory", str(results))
+    store = ResultStore(results)
+    meta = store.metadata()
+    frame = apply_where(read_spectra(results), parse_where(where), str(results))
+    fig, notes = floor_spectra_figure(frame, parameters=meta.get("parameters", []), damping=damping, hue=hue,
+                                      statistic=stat, locations=location, title=title or study_title(meta, results.name),
+                                      source=str(results))
+    path = save_figure(fig, out or Path(f"{results.name or 'results'}-floor-spectra.png"))
+    for note in notes:
+        typer.echo(f"note: {note} (choose with --where or --hue)")
+    typer.echo(f"wrote {path}")
+
+
 @app.command("plot-eigen", short_help="Campbell diagrams and stability (Figure 10).")
 def plot_eigen(
     tables: Annotated[list[Path], typer.Argument(metavar="TABLE...", help="Mode table(s) written by rfbi eigen --out (.parquet or .csv).")],

@@ -324,6 +324,10 @@ def load_config(files: Sequence[str | Path] = (), sets: Sequence[str] = ()) -> C
             prov.where[path] = (str(f), line)
     for item in sets:
         path, value = parse_set(item)
+        if len(path) > 1 and path[0] == "spectra" and data.get("spectra") is None:
+            from .schema import Spectra
+
+            data["spectra"] = Spectra().model_dump()  # --set spectra.KEY=V: the spectra, from their defaults
         apply_set(data, path, value)
         prov.where[tuple(path)] = ("--set", None)
     return validate(data, prov, str(files[-1]) if files else "config")

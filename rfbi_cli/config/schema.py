@@ -238,7 +238,7 @@ class Spectra(Strict):
     @classmethod
     def _damping(cls, value: list[float]) -> list[float]:
         if not value or any(not 0.0 <= z < 1.0 for z in value):
-            raise ValueError(f"a non-empty list of damping ratios 0 <= zeta < 1, got {value}")
+            raise ValueError("a non-empty list of damping ratios 0 <= zeta < 1")
         return value
 
     @field_validator("locations")
@@ -247,9 +247,9 @@ class Spectra(Strict):
         for loc in value:
             k = loc[len("floor_"):] if loc.startswith("floor_") else ""
             if loc not in SPECTRA_LOCATIONS and not (k.isdigit() and int(k) >= 1):
-                raise ValueError(f"locations among {', '.join(SPECTRA_LOCATIONS)} or floor_K (K >= 1), got {loc!r}")
+                raise ValueError(f"locations among {', '.join(SPECTRA_LOCATIONS)} or floor_K (K >= 1)")
         if not value or len(set(value)) != len(value):
-            raise ValueError(f"a non-empty list of distinct locations, got {value}")
+            raise ValueError("a non-empty list of distinct locations")
         return value
 
 

@@ -74,13 +74,13 @@ def period_grid(spec: str | Sequence[float]) -> FloatArray:
             if len(parts) != 3:
                 raise ValueError
         except (ValueError, IndexError):
-            raise ValueError(f"LO:HI:N (N log-spaced periods from LO to HI s), got {spec!r}") from None
+            raise ValueError("LO:HI:N (N log-spaced periods from LO to HI s)") from None
         if not (0.0 < lo < hi <= 100.0 and 2 <= n <= 10000):
-            raise ValueError(f"LO:HI:N with 0 < LO < HI <= 100 s and 2 <= N <= 10000, got {spec!r}")
+            raise ValueError("LO:HI:N with 0 < LO < HI <= 100 s and 2 <= N <= 10000")
         return np.geomspace(lo, hi, n)
     values = np.asarray(list(spec), dtype=np.float64)
     if values.size == 0 or not np.all(np.isfinite(values)) or np.any(values < 0.0) or np.any(values > 100.0):
-        raise ValueError(f"a non-empty list of periods from 0 to 100 s, got {list(spec)}")
+        raise ValueError("a non-empty list of periods from 0 to 100 s")
     return values
 
 
