@@ -58,6 +58,40 @@ def output_columns_page() -> str:
     ]
     for c in KEY_COLUMNS + OUTPUT_COLUMNS:
         lines.append(f"| `{_cell(c.name)}` | {_cell(c.dtype)} | {_cell(c.unit)} | {_cell(c.label)} | {_cell(c.role)} |")
+    from rfbi_cli.outputs import DEFAULT_EQUIPMENT, equipment_columns
+    from rfbi_cli.study.spectra_table import FIELDS, SPECTRA_DIR
+
+    d, b = DEFAULT_EQUIPMENT
+    lines += [
+        "",
+        "## Per disk and per bearing",
+        "",
+        f"The table above has the columns of the default machine ({d} disk, {b} bearings). The",
+        "per-disk and per-bearing columns are numbered from 1 in the order of `machine.disks` and",
+        "`machine.bearings`, for any number: a table has them for the most disks and bearings",
+        "any of its cases has (empty where a case has fewer, NaN for a rigid machine):",
+        "",
+        "| column | type | unit | meaning |",
+        "|---|---|---|---|",
+    ]
+    for c in equipment_columns(1, 1):
+        name = c.name.replace("disk1", "disk{K}").replace("bearing1", "bearing{K}")
+        lines.append(f"| `{_cell(name)}` | {_cell(c.dtype)} | {_cell(c.unit)} | {_cell(c.label.replace(' 1', ' K'))} |")
+    lines += [
+        "",
+        "`peak_disk_acc_*` is the heaviest disk's (the first of the heaviest); `peak_journal_ratio`",
+        "the largest of the bearings' `peak_bearing{K}_journal_ratio`.",
+        "",
+        "## Floor spectra table",
+        "",
+        f"A study with `spectra:` also writes `{SPECTRA_DIR}/` in its results directory (docs/ground-motions.md):",
+        "one row per run, location, damping ratio and period.",
+        "",
+        "| column | type | unit |",
+        "|---|---|---|",
+    ]
+    for name, dtype, unit in FIELDS:
+        lines.append(f"| `{name}` | {dtype} | {unit} |")
     return "\n".join(lines) + "\n"
 
 
