@@ -32,6 +32,7 @@ from ..errors import InputError, Interrupted, for_options, interrupt_code
 #: A command not listed here comes after these, in the order it was registered.
 COMMAND_ORDER: tuple[str, ...] = (
     "run", "eigen", "threshold", "sweep", "validate", "show", "plot", "plot-eigen", "plot-modes", "plot-history",
+    "plot-spectra",
     "check", "merge", "report", "spectra", "records", "keys", "version",
 )
 

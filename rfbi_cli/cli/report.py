@@ -94,7 +94,8 @@ def plot_spectra(
     Examples:
       rfbi plot-spectra results/suite --out floor-spectra.png
       rfbi plot-spectra results/suite --where building.period=0.2,1.0 \\
-          --where configuration=fixed,rotor-rfbi-structure --damping 0.02 --out fs.pdf
+          --where configuration=fixed,rotor-rfbi-structure \\
+          --damping 0.02 --out fs.pdf
     """
     from ..plots import save_figure
     from ..plots.floor_spectra import floor_spectra_figure

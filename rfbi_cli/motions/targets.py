@@ -178,6 +178,12 @@ def from_csv(path: str | Path) -> Target:
         raise InputError("expected at least two (T, Sa) rows", source=file.source)
     tt = np.array([r[0] for r in rows])
     ss = np.array([r[1] for r in rows])
+    return Target(f"CSV {file.path.name}", loglog(tt, ss), (float(tt[0]), float(tt[-1])))
+
+
+def loglog(tt: FloatArray, ss: FloatArray) -> Callable[[FloatArray], FloatArray]:
+    """Sa(T) through the points ``(tt, ss)`` (increasing periods, Sa > 0): linear in log-log
+    between positive periods, linear from a ``T = 0`` point to the first positive one."""
     pos = tt > 0.0
 
     def sa(t: FloatArray) -> FloatArray:
@@ -187,7 +193,7 @@ def from_csv(path: str | Path) -> Target:
         out[~logs] = np.interp(t[~logs], tt, ss)
         return out
 
-    return Target(f"CSV {file.path.name}", sa, (float(tt[0]), float(tt[-1])))
+    return sa
 
 
 def _spec_fields(text: str, source: str) -> dict[str, str]:
@@ -216,6 +222,8 @@ def parse_target(spec: str) -> Target:
 
     ``asce7:sds=<g>,sd1=<g>,tl=<s>[,mce=true]``;
     ``ec8:ag=<g>[,ground=A..E][,type=1|2][,importance=<gamma_I>][,damping=<%>]``;
+    ``gmm:m=<M>,r=<km>,vs30=<m/s>[,model=..][,mechanism=..][,epsilon=..]`` (a scenario
+    spectrum, :mod:`.scenario`; needs the optional ``pygmm``);
     or the path of a CSV of ``T, Sa`` (see :func:`from_csv`).
 
     Examples
@@ -226,6 +234,16 @@ def parse_target(spec: str) -> Target:
     source = "target"
     kind, sep, rest = spec.partition(":")
     kind = kind.strip().lower()
+    if sep and kind == "gmm":
+        from .scenario import scenario_target
+
+        fields = _spec_fields(rest, source)
+        model, mechanism = fields.pop("model", "bssa14").lower(), fields.pop("mechanism", "SS")
+        args = [_number(fields, k, source) for k in ("m", "r", "vs30")] + [model, mechanism,
+                                                                           _number(fields, "epsilon", source, 0.0)]
+        if fields:
+            raise InputError(f"unknown field(s) {', '.join(sorted(fields))} for gmm", source=source)
+        return scenario_target(*args)
     if sep and kind in ("asce7", "ec8"):
         fields = _spec_fields(rest, source)
         if kind == "asce7":
@@ -243,5 +261,6 @@ def parse_target(spec: str) -> Target:
         return target
     if Path(spec).suffix.lower() in (".csv", ".txt") or Path(spec).exists():
         return from_csv(spec)
-    raise InputError(f"expected 'asce7:sds=..,sd1=..,tl=..', 'ec8:ag=..,ground=..' or a CSV file, found {spec!r}",
+    raise InputError(f"expected 'asce7:sds=..,sd1=..,tl=..', 'ec8:ag=..,ground=..', 'gmm:m=..,r=..,vs30=..' or a "
+                     f"CSV file, found {spec!r}",
                      source=source)

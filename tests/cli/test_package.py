@@ -16,6 +16,7 @@ CLI = ROOT / "rfbi_cli" / "cli"
 GROUPS = ["case", "study", "info", "spectra", "ci", "report"]
 #: ``rfbi --help`` lists the commands in this order (the workflow's: cli.app.COMMAND_ORDER).
 HELP_ORDER = ["run", "eigen", "threshold", "sweep", "validate", "show", "plot", "plot-eigen", "plot-modes", "plot-history",
+              "plot-spectra",
               "check", "merge", "report", "spectra", "records", "keys", "version"]
 #: Not loaded by ``import rfbi_cli.cli.app``: each command imports what it needs when it runs.
 HEAVY = ["pandas", "pyarrow", "matplotlib", "scipy", "pydantic", "yaml", "rfbi_cli.config", "rfbi_cli.case",
