@@ -18,7 +18,7 @@ from matplotlib.figure import Figure
 
 from ..errors import InputError
 from ..study.spectra_table import RECORD_COLUMNS, spectra_statistics
-from .common import NAMES
+from .common import legend_columns, value_label
 
 #: The largest number of curves per panel before values of the hue are thinned out.
 MAX_CURVES = 8
@@ -83,7 +83,7 @@ def floor_spectra_figure(frame: pd.DataFrame, *, parameters: Sequence[str], damp
             raise InputError(f"expected a location of the table ({', '.join(all_locs)}), got {loc!r}", source,
                              param="location")
     confs = list(dict.fromkeys(stats["configuration"]))
-    fig = Figure(figsize=(3.4 * len(locs) + 0.6, 2.7 * len(confs) + 0.8))
+    fig = Figure(figsize=(3.4 * len(locs) + 0.6, 2.7 * len(confs) + 1.2), layout="constrained")
     axes = np.atleast_2d(fig.subplots(len(confs), len(locs), sharex=True, sharey=True, squeeze=False))
     colours = {h: c for h, c in zip(hues, _palette(len(hues)))}
     several = bool((stats["n"] > 1).any())
@@ -97,7 +97,7 @@ def floor_spectra_figure(frame: pd.DataFrame, *, parameters: Sequence[str], damp
                 if h is not None:
                     rows, ground = rows[rows[hue] == h], ground[ground[hue] == h]
                 rows, ground = rows.sort_values("period_s"), ground.sort_values("period_s")
-                label = statistic if h is None else f"{_short(hue)} = {h:g}" if isinstance(h, float) else f"{h}"
+                label = statistic if h is None else value_label(hue, h)
                 ax.plot(rows["period_s"], rows[col], color=colours[h], lw=1.4, label=label)
                 if several:
                     ax.fill_between(rows["period_s"], rows["p16_g"], rows["p84_g"], color=colours[h], alpha=0.15)
@@ -114,17 +114,15 @@ def floor_spectra_figure(frame: pd.DataFrame, *, parameters: Sequence[str], damp
             if j == 0:
                 ax.set_ylabel(f"Sa [g], {zeta:.0%} damping")
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    if labels:
-        fig.legend(handles, labels, loc="upper right", fontsize=7, frameon=False)
+    order = sorted(range(len(labels)), key=lambda k: labels[k] == "ground (input)")  # the input last
+    handles, labels = [handles[k] for k in order], [labels[k] for k in order]
+    if labels:  # below the panels: it never covers a curve or the title
+        fig.legend(handles, labels, loc="outside lower center", fontsize=8,
+                   ncols=legend_columns(labels, fig.get_figwidth(), 8.0))
     what = f"{statistic} over the records, 16-84 % band" if several else "one record"
     head = f"{title}: floor response spectra ({what})" if title else f"floor response spectra ({what})"
     fig.suptitle(head + (f" ({'; '.join(notes)})" if notes else ""), fontsize=9)
     return fig, notes
-
-
-def _short(name: str) -> str:
-    """A parameter's name for a legend (``$T_s$`` for the building's period)."""
-    return r"$T_s$" if name == "building.period" else NAMES.get(name, name)
 
 
 def _palette(n: int) -> list[Any]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pandas as pd
 import pytest
@@ -13,7 +14,11 @@ PEAK_COLUMNS = [
     "peak_disk_acc_m_s2", "peak_disk_acc_g", "peak_disk_acc_time_s", "peak_floor_acc_m_s2", "peak_floor_acc_g",
     "peak_slip_machine_m", "peak_slip_building_m", "residual_slip_machine_m", "residual_slip_building_m",
     "peak_drift_m", "peak_drift_storey", "peak_drift_ratio", "peak_journal_ratio",
-    "journal_contact", "linear_stable", "linear_max_real_1_s", "linear_linearisation",
+    "journal_contact",
+    "peak_disk1_acc_m_s2", "peak_disk1_acc_g",
+    "peak_bearing1_force_n", "peak_bearing1_journal_m", "peak_bearing1_journal_ratio",
+    "peak_bearing2_force_n", "peak_bearing2_journal_m", "peak_bearing2_journal_ratio",
+    "linear_stable", "linear_max_real_1_s", "linear_linearisation",
     "transitions_machine", "stick_to_slip_machine", "slip_to_stick_machine", "reversals_machine",
     "min_normal_machine_n", "uplift_machine",
     "transitions_building", "stick_to_slip_building", "slip_to_stick_building", "reversals_building",
@@ -50,8 +55,9 @@ def test_run_default_case_every_configuration(cli, tmp_path):
     assert set(iso.phase_machine) >= {"stick", "slip+", "slip-"}
     page = (ROOT / "docs" / "commands.md").read_text()
     for col in PEAK_COLUMNS + list(frame.columns):
-        if col.startswith(("floor_", "journal_", "drift_", "normal_")):
+        if col.startswith(("floor_", "journal_", "drift_", "normal_")) or re.match(r"^(disk|bearing)_\d", col):
             continue
+        col = re.sub(r"^peak_(disk|bearing)\d+_", r"peak_\1{K}_", col)  # documented once for every K
         assert f"`{col}`" in page, f"{col} is not documented in docs/commands.md"
 
 
