@@ -35,6 +35,7 @@ from bench.context import ROOT, Context, log  # noqa: E402
 from bench.duration import section_duration  # noqa: E402
 from bench.eigen import section_eigen  # noqa: E402
 from bench.elements import section_elements  # noqa: E402
+from bench.floor_spectra import section_floor_spectra  # noqa: E402
 from bench.friction import section_friction  # noqa: E402
 from bench.machine import loadavg, machine_info  # noqa: E402
 from bench.memory_sweep import section_memory_sweep  # noqa: E402
@@ -60,6 +61,7 @@ SECTIONS: dict[str, tuple[Callable[[Context], dict[str, Any]], bool]] = {
     "memory_worker": (section_memory_worker, True),
     "memory_sweep": (section_memory_sweep, False),
     "validate": (section_validate, True),
+    "floor_spectra": (section_floor_spectra, True),
 }
 
 
