@@ -148,19 +148,18 @@ def isolator_column(quantity: str, isolator: str) -> Column:
     return Column(name.format(**fill), dtype, unit, label.format(**fill), role, quantity, isolator)
 
 
-#: Per-disk and per-bearing quantities (the equipment's demand beyond the heaviest disk):
-#: quantity -> (name template, unit, label template); ``{k}`` is the disk's or bearing's
-#: number, 1.. in the order of ``machine.disks`` / ``machine.bearings``.
-_PER_DISK: Mapping[str, tuple[str, str, str]] = MappingProxyType({
-    "peak_disk_acc_each": ("peak_disk{k}_acc_m_s2", "m/s^2", "peak acceleration of disk {k}"),
-    "peak_disk_acc_each_g": ("peak_disk{k}_acc_g", "g", "peak acceleration of disk {k}"),
-})
-_PER_BEARING: Mapping[str, tuple[str, str, str]] = MappingProxyType({
-    "peak_bearing_force": ("peak_bearing{k}_force_n", "N", "peak dynamic force of bearing {k}"),
-    "peak_bearing_journal": ("peak_bearing{k}_journal_m", "m", "peak journal eccentricity in bearing {k}"),
-    "peak_bearing_journal_ratio": ("peak_bearing{k}_journal_ratio", "-",
-                                   "peak journal eccentricity / clearance in bearing {k}"),
-})
+#: Per-disk and per-bearing columns (the equipment's demand beyond the heaviest disk):
+#: (name template, unit, label template); ``{k}`` is the disk's or bearing's number, 1.. in
+#: the order of ``machine.disks`` / ``machine.bearings``.
+_PER_DISK: tuple[tuple[str, str, str], ...] = (
+    ("peak_disk{k}_acc_m_s2", "m/s^2", "peak acceleration of disk {k}"),
+    ("peak_disk{k}_acc_g", "g", "peak acceleration of disk {k}"),
+)
+_PER_BEARING: tuple[tuple[str, str, str], ...] = (
+    ("peak_bearing{k}_force_n", "N", "peak dynamic force of bearing {k}"),
+    ("peak_bearing{k}_journal_m", "m", "peak journal eccentricity in bearing {k}"),
+    ("peak_bearing{k}_journal_ratio", "-", "peak journal eccentricity / clearance in bearing {k}"),
+)
 #: The counts of disks and bearings :data:`OUTPUT_COLUMNS` has columns for (the default
 #: machine's: one disk, two bearings); a study of another machine has its own
 #: (:func:`output_columns`), and :data:`COLUMNS` knows every number.
@@ -171,7 +170,7 @@ _EQUIPMENT_NAME = re.compile(r"^peak_(disk|bearing)(\d+)_(.+)$")
 def equipment_columns(disks: int, bearings: int) -> tuple[Column, ...]:
     """The per-disk, then per-bearing columns for ``disks`` disks and ``bearings`` bearings.
 
-    ``quantity`` is the template's key; the disk's or bearing's number is in the name only.
+    A column's ``quantity`` is its name (as for every column that is not per isolator).
 
     Examples
     --------
@@ -181,8 +180,8 @@ def equipment_columns(disks: int, bearings: int) -> tuple[Column, ...]:
     out = []
     for table, count in ((_PER_DISK, disks), (_PER_BEARING, bearings)):
         for k in range(1, count + 1):
-            for quantity, (name, unit, label) in table.items():
-                out.append(Column(name.format(k=k), "double", unit, label.format(k=k), "peak", quantity))
+            for name, unit, label in table:
+                out.append(_column(name.format(k=k), "double", unit, label.format(k=k), "peak"))
     return tuple(out)
 
 

@@ -101,7 +101,8 @@ def linear_stability(system: CoupledSystem, cfg: Config) -> dict:
 
 
 def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float) -> dict:
-    """The peak table's row (docs/model.md section 7): the columns of :data:`rfbi_cli.outputs.OUTPUT_COLUMNS`."""
+    """The peak table's row (docs/model.md section 7): the columns of :data:`rfbi_cli.outputs.OUTPUT_COLUMNS`,
+    with the per-disk and per-bearing ones for the config's machine (:func:`equipment_counts`)."""
     pk, fin = res.peaks, res.final
 
     def peak(name: str) -> float:
@@ -150,13 +151,8 @@ def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float)
             "uplift": bool(nmin <= 0.0) if np.isfinite(nmin) else False,
         }
     # the schema's columns, in its order
-    return {col.name: per_isolator[col.isolator][col.quantity] if col.isolator
-            else values[col.name if col.quantity.startswith(EQUIPMENT_QUANTITIES) else col.quantity]
+    return {col.name: per_isolator[col.isolator][col.quantity] if col.isolator else values[col.quantity]
             for col in output_columns(equipment=equipment_counts(cfg))}
-
-
-#: The quantities of the per-disk and per-bearing columns (their values are keyed by name).
-EQUIPMENT_QUANTITIES: tuple[str, ...] = ("peak_disk_acc_each", "peak_bearing_")
 
 
 def equipment_counts(cfg: Config) -> tuple[int, int]:

@@ -22,7 +22,7 @@ import warnings
 import numpy as np
 
 from ..errors import InputError
-from .targets import Target, loglog
+from .record import FloatArray
 
 #: The models by short name: the class name in ``pygmm``.
 MODELS: dict[str, str] = {
@@ -44,9 +44,11 @@ def _pygmm():
     return pygmm
 
 
-def scenario_target(magnitude: float, distance: float, vs30: float, model: str = "bssa14", mechanism: str = "SS",
-                    epsilon: float = 0.0) -> Target:
-    """The scenario spectrum of a ground-motion model (see the module docstring)."""
+def scenario_spectrum(magnitude: float, distance: float, vs30: float, model: str = "bssa14", mechanism: str = "SS",
+                      epsilon: float = 0.0) -> tuple[str, FloatArray, FloatArray]:
+    """The scenario spectrum of a ground-motion model (see the module docstring):
+    ``(name, periods, Sa in g)``, the PGA at period 0 first
+    (:func:`~rfbi_cli.motions.targets.parse_target` makes it a target)."""
     if model not in MODELS:
         raise InputError(f"expected model={'|'.join(MODELS)}, found {model!r}", source="target")
     mechanism = mechanism.upper()
@@ -70,4 +72,4 @@ def scenario_target(magnitude: float, distance: float, vs30: float, model: str =
     name = f"{model.upper()} M{magnitude:g} R={distance:g} km Vs30={vs30:g} m/s {mechanism}"
     if epsilon:
         name += f" eps={epsilon:g}"
-    return Target(name, loglog(tt, ss), (0.0, float(periods[-1])))
+    return name, tt, ss

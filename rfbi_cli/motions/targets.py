@@ -235,7 +235,7 @@ def parse_target(spec: str) -> Target:
     kind, sep, rest = spec.partition(":")
     kind = kind.strip().lower()
     if sep and kind == "gmm":
-        from .scenario import scenario_target
+        from .scenario import scenario_spectrum
 
         fields = _spec_fields(rest, source)
         model, mechanism = fields.pop("model", "bssa14").lower(), fields.pop("mechanism", "SS")
@@ -243,7 +243,8 @@ def parse_target(spec: str) -> Target:
                                                                            _number(fields, "epsilon", source, 0.0)]
         if fields:
             raise InputError(f"unknown field(s) {', '.join(sorted(fields))} for gmm", source=source)
-        return scenario_target(*args)
+        name, tt, ss = scenario_spectrum(*args)
+        return Target(name, loglog(tt, ss), (0.0, float(tt[-1])))
     if sep and kind in ("asce7", "ec8"):
         fields = _spec_fields(rest, source)
         if kind == "asce7":
