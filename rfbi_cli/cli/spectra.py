@@ -43,7 +43,8 @@ def spectra(
         metavar="RECORD|FOLDER|GLOB|LIBRARY", help="A record (alias, library name or file), a folder or glob of PEER .AT2 files, or 'library'.")],
     target: Annotated[Optional[str], typer.Option(
         metavar="SPEC", help="Target spectrum: asce7:sds=G,sd1=G,tl=S[,mce=true], or "
-             "ec8:ag=G[,ground=B][,type=1] (also importance=, damping=), or a CSV file of T,Sa.")] = None,
+             "ec8:ag=G[,ground=B][,type=1] (also importance=, damping=), gmm:m=M,r=KM,vs30=MS (a ground-motion "
+             "model's scenario spectrum; needs pygmm), or a CSV file of T,Sa.")] = None,
     scale: Annotated[str, typer.Option(metavar="RULE", help="Scaling rule: none, pga, sa, lsq or suite.")] = "none",
     periods: Annotated[str, typer.Option(metavar="LO:HI:N|A,B,C", help="Periods: LO:HI:N (log-spaced) or A,B,C [s].")] = "0.01:10:100",
     damping: Annotated[str, typer.Option(metavar="Z[,Z...]", help="Damping ratios, e.g. 0.05 or 0.02,0.05.")] = "0.05",

@@ -86,7 +86,8 @@ def test_rigid_machine_on_a_rigid_base_by_hand():
 def test_outputs_declare_which_peaks_are_refined(parts):
     sys_ = assemble(parts, "rotor-rfbi-structure-rfbi", 80.0)
     refined = [o.name for o in sys_.outputs if o.refine]
-    assert refined == ["disk_acc", "machine_floor_acc", "slip_building", "slip_machine", "drift_1", "drift_2"]
+    disks = [f"disk_{k}_acc" for k in range(len(parts.rotor.disks))]  # every disk's, refined like the heaviest's
+    assert refined == ["disk_acc", "machine_floor_acc", "slip_building", "slip_machine", "drift_1", "drift_2", *disks]
     names = [o.name for o in sys_.outputs]
     assert names.index("slip_building") < names.index("slip_machine")
     assert {"normal_machine", "stick_force_machine", "normal_building", "stick_force_building"} <= set(names)
