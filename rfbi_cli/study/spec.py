@@ -22,7 +22,7 @@ from ..config.schema import Spectra
 from ..config.loader import Provenance, _data_path, _field_names, _message, apply_set, deep_merge, dotted, read_yaml, validate
 from ..errors import InputError
 from ..model.system import CONFIGURATIONS
-from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES, equipment_column
+from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES, equipment_column, output_columns
 from .expand import Case, Expander, duplicate_cases
 
 #: A study of more cases than this needs ``max_cases:`` in the file or ``--yes``.
@@ -359,7 +359,11 @@ def _check_gates(study: Study) -> None:
     """The ``checks:`` of a study: numeric output columns, ``where`` on known values."""
     from .gates import gates_from_checks
 
-    outputs = list(dict.fromkeys(list(study.spec.outputs or OUTPUT_NAMES) + list(ALWAYS_KEPT)))
+    machine = study.base_data.get("machine") if isinstance(study.base_data, dict) else None
+    counts = tuple(len(machine.get(k) or []) if isinstance(machine, dict) else n  # the base machine's disks, bearings
+                   for k, n in (("disks", 1), ("bearings", 2)))
+    every = [c.name for c in output_columns(equipment=counts)]
+    outputs = list(dict.fromkeys(list(study.spec.outputs or every) + list(ALWAYS_KEPT)))
     numeric = [c for c in outputs if COLUMNS[c].numeric]
     known: dict[str, list] = {c: [] for c in list(KEY_NAMES) + outputs}
     known["configuration"] = list(study.spec.configurations)

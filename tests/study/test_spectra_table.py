@@ -226,3 +226,30 @@ sweep:
         assert s.beta == pytest.approx(beta) and s.p84_g == pytest.approx(s.median_g * np.exp(beta))
     one = spectra_statistics(frame, over=())  # one record per group: each its own statistics
     assert (one["n"] == 1).all() and np.allclose(one["mean_g"], one["median_g"]) and (one["beta"] == 0).all()
+
+
+def test_a_studys_gates_and_outputs_may_name_any_disk_or_bearing_of_its_machine(tmp_path):
+    text = f"""\
+name: pump
+base: [{ROOT / 'configs' / 'example-pump.yaml'}]
+set:
+  excitation.duration: 1.0
+  excitation.taper: 0.5
+configurations: [fixed]
+sweep:
+  building.period: [0.3]
+checks:
+  - max: {{peak_disk2_acc_g: 50.0, peak_bearing2_force_n: 1.0e9}}
+"""
+    st = load_study(write_study(tmp_path, text))
+    out = tmp_path / "out"
+    sweep_study(st, out, jobs=1, progress=False)
+    row = ResultStore(out).read().iloc[0]
+    assert row["peak_disk2_acc_g"] > 0 and row["peak_bearing2_force_n"] > 0
+    with pytest.raises(InputError, match="peak_disk3_acc_g"):
+        load_study(write_study(tmp_path, text.replace("peak_disk2_acc_g", "peak_disk3_acc_g")))
+    kept = "outputs: [peak_disk2_acc_g, peak_bearing2_force_n]\nchecks:"
+    assert load_study(write_study(tmp_path, text.replace("checks:", kept))).spec.outputs == [
+        "peak_disk2_acc_g", "peak_bearing2_force_n"]
+    with pytest.raises(InputError, match="unknown output"):
+        load_study(write_study(tmp_path, text.replace("checks:", "outputs: [peak_disk2_acc_kg]\nchecks:")))
