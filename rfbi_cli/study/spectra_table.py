@@ -41,7 +41,7 @@ import pyarrow.compute as pc
 from ..config.schema import Spectra
 from ..errors import InputError
 from ..io import metadata_json
-from .store import ResultStore, part_metadata
+from .store import ResultStore, part_metadata, read_part
 
 #: The directory of the spectra table inside a results directory.
 SPECTRA_DIR = "_spectra"
@@ -104,12 +104,24 @@ class SpectraWriter:
             self.buffer = []
 
 
-def _tables(st: ResultStore) -> list[pa.Table]:
+def _tables(st: ResultStore, table_id: str | None) -> list[pa.Table]:
+    """The spectra parts, once damaged parts and parts of another table (``table_id`` is the
+    peaks table's) are set aside, each with one line."""
     st.recover()
     for part, dest, why in st.set_aside_damaged():
         print(f"rfbi: {part}: {why}; moved to {dest}, its runs' spectra are computed again", file=sys.stderr,
               flush=True)
-    return [t for _, t in st.tables()]
+    out = []
+    for path in st.files():
+        table = read_part(path)
+        theirs = part_metadata(table).get("table_id")
+        if table_id is not None and theirs is not None and theirs != table_id:
+            dest = st.set_aside(path)
+            print(f"rfbi: {path}: spectra of another table ({theirs}, not {table_id}); moved to {dest}", file=sys.stderr,
+                  flush=True)
+            continue
+        out.append(table)
+    return out
 
 
 def reconcile_spectra(out_dir: Path, spec: Spectra | None, done: dict[str, dict[str, Any]],
@@ -127,7 +139,7 @@ def reconcile_spectra(out_dir: Path, spec: Spectra | None, done: dict[str, dict[
     st = spectra_store(out_dir)
     if spec is None and not st.dir.is_dir():
         return 0
-    tables = _tables(st) if st.dir.is_dir() else []
+    tables = _tables(st, meta.get("table_id")) if st.dir.is_dir() else []
     want = spec_json(spec)
     keep = [t for t in tables if spec is None or part_metadata(t).get("spectra") == want]
     old = pa.concat_tables(keep) if keep else schema().empty_table()

@@ -253,3 +253,18 @@ checks:
         "peak_disk2_acc_g", "peak_bearing2_force_n"]
     with pytest.raises(InputError, match="unknown output"):
         load_study(write_study(tmp_path, text.replace("checks:", "outputs: [peak_disk2_acc_kg]\nchecks:")))
+
+
+def test_spectra_of_another_table_are_set_aside_not_merged(tmp_path, capsys):
+    """The peaks removed by hand (a new table), the spectra left: the sweep moves the old
+    spectra aside (never deletes them) and computes the new table's."""
+    f = write_study(tmp_path, STUDY)
+    out = tmp_path / "out"
+    _sweep(f, out)
+    good = read_spectra(out)
+    for p in list(out.glob("part-*.parquet")) + [out / ".rfbi-table.json"]:
+        p.unlink()
+    s = _sweep(f, out)
+    assert s.ran == 6 and "spectra of another table" in capsys.readouterr().err
+    assert list((out / SPECTRA_DIR / "_damaged").iterdir())
+    pd.testing.assert_frame_equal(read_spectra(out).drop(columns=["case_id"]), good.drop(columns=["case_id"]))
