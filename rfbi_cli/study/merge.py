@@ -18,7 +18,8 @@ Merging
    as an unsharded sweep writes it), otherwise ``shard`` records the indices merged, so
    that the missing shards can be merged in later.
 
-Time histories (``histories/``) are copied along.
+Time histories (``histories/``) are copied along, and the floor spectra (``_spectra/``) of
+the merged table's ``ok`` runs are merged into one table beside it.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ import pandas as pd
 import pyarrow as pa
 
 from ..errors import InputError
+from .spectra_table import merge_spectra
 from .store import KEY, ResultStore, new_table_id
 
 
@@ -224,6 +226,7 @@ def merge_shards(out_dir: Path, shard_dirs: list[Path]) -> MergeReport:
         meta = {**merged_metadata(tables, report), "table_id": owner["table_id"] if owner else new_table_id()}
         store.replace(rows, schema, meta, "merge")
         store.set_owner(meta["table_id"], meta)
+        merge_spectra(Path(out_dir), [t.dir for t in tables], merged, meta)  # (none without spectra)
     for t in tables:
         hist = t.dir / "histories"
         if hist.is_dir():

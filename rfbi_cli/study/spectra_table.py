@@ -176,6 +176,30 @@ def finish_spectra(out_dir: Path, meta: dict[str, Any], spec: Spectra | None, st
                _metadata(meta, spec), stage)
 
 
+def merge_spectra(out_dir: Path, shard_dirs: Sequence[Path], peaks: pd.DataFrame, meta: dict[str, Any]) -> int:
+    """``rfbi merge``: the shards' spectra tables as one, beside the merged peaks (the
+    spectra of the ``ok`` runs of ``peaks``); the caller holds ``out_dir``'s lock. Returns
+    its number of rows (0: no shard has spectra, nothing written)."""
+    tables, spec = [], None
+    for d in shard_dirs:
+        st = spectra_store(d)
+        if st.dir.is_dir():
+            for t in (t for _, t in st.tables()):
+                tables.append(t)
+                spec = part_metadata(t).get("spectra") or spec
+    if not tables:
+        return 0
+    ok = peaks.loc[peaks["status"] == "ok", "unit_id"].unique().tolist()
+    table = pa.concat_tables(tables)
+    table = table.filter(pc.is_in(table.column("unit_id"), value_set=pa.array(ok, type=pa.string())))
+    frame = table.to_pandas().drop_duplicates(KEY, keep="last")
+    out = spectra_store(out_dir)
+    out.recover()
+    smeta = {"table_id": meta.get("table_id"), "study_name": meta.get("study_name"), "spectra": spec}
+    out.replace(pa.Table.from_pandas(frame, schema=schema(), preserve_index=False), schema(), smeta, "spectra-merge")
+    return len(frame)
+
+
 def read_spectra(out_dir: str | Path, peaks: pd.DataFrame | None = None) -> pd.DataFrame:
     """The spectra of a results directory, joined with the keys and parameters of the peak
     rows they belong to (one spectra row per peaks row that its run fills).

@@ -268,3 +268,17 @@ def test_spectra_of_another_table_are_set_aside_not_merged(tmp_path, capsys):
     assert s.ran == 6 and "spectra of another table" in capsys.readouterr().err
     assert list((out / SPECTRA_DIR / "_damaged").iterdir())
     pd.testing.assert_frame_equal(read_spectra(out).drop(columns=["case_id"]), good.drop(columns=["case_id"]))
+
+
+def test_merged_shards_have_the_spectra_of_an_unsharded_sweep(tmp_path):
+    from rfbi_cli.study.merge import merge_shards
+
+    f = write_study(tmp_path, STUDY)
+    st = load_study(f)
+    sweep_study(st, tmp_path / "whole", jobs=1, progress=False)
+    for k in (1, 2):
+        sweep_study(st, tmp_path / f"s{k}", jobs=1, progress=False, shard=(k, 2))
+    report = merge_shards(tmp_path / "m", [tmp_path / "s1", tmp_path / "s2"])
+    assert report.complete
+    pd.testing.assert_frame_equal(read_spectra(tmp_path / "m"), read_spectra(tmp_path / "whole"))
+    assert len(spectra_store(tmp_path / "m").parts()) == 1
