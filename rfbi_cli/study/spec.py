@@ -20,10 +20,11 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..config import Config
+from ..config.schema import Spectra
 from ..config.loader import Provenance, _data_path, _field_names, _message, apply_set, deep_merge, dotted, read_yaml, validate
 from ..errors import InputError
 from ..model.system import CONFIGURATIONS
-from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES
+from ..outputs import ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES, equipment_column, output_columns
 from .expand import Case, Expander, duplicate_cases
 
 #: A study of more cases than this needs ``max_cases:`` in the file or ``--yes``.
@@ -47,6 +48,8 @@ class StudySpec(BaseModel):
     configurations: list[ConfigurationName] = Field(default_factory=lambda: list(CONFIGURATIONS), min_length=1)
     outputs: list[str] | None = Field(None, description="peak columns to keep (default: all)")
     histories: bool = Field(False, description="also write every case's time histories")
+    spectra: Spectra | None = Field(None, description="floor response spectra of every run: {periods, damping, "
+                                    "locations} (default: the base config's spectra section; none)")
     time_limit: float = Field(600.0, gt=0, description="per-case wall-time limit [s]")
     sweep: Any = Field(None, description="grid / zip / cases (see rfbi_cli.study.expand)")
     max_cases: int | None = Field(None, ge=1, description=f"the most cases the sweep may expand to (a study over "
@@ -340,7 +343,7 @@ def load_study(path: str | Path, *, yes: bool = False, progress: bool = False) -
         import difflib
 
         for i, name in enumerate(spec.outputs):
-            if name not in OUTPUT_NAMES:
+            if name not in OUTPUT_NAMES and equipment_column(name) is None:
                 close = difflib.get_close_matches(name, OUTPUT_NAMES, n=1, cutoff=0.5)
                 hint = f"; did you mean '{close[0]}'?" if close else ""
                 raise InputError(f"unknown output{hint}", src, f"outputs.{i}", lines.get(("outputs", i)))
@@ -435,7 +438,11 @@ def _check_gates(study: Study) -> None:
     """The ``checks:`` of a study: numeric output columns, ``where`` on known values."""
     from .gates import gates_from_checks
 
-    outputs = list(dict.fromkeys(list(study.spec.outputs or OUTPUT_NAMES) + list(ALWAYS_KEPT)))
+    machine = study.base_data.get("machine") if isinstance(study.base_data, dict) else None
+    counts = tuple(len(machine.get(k) or []) if isinstance(machine, dict) else n  # the base machine's disks, bearings
+                   for k, n in (("disks", 1), ("bearings", 2)))
+    every = [c.name for c in output_columns(equipment=counts)]
+    outputs = list(dict.fromkeys(list(study.spec.outputs or every) + list(ALWAYS_KEPT)))
     numeric = [c for c in outputs if COLUMNS[c].numeric]
     known: dict[str, list] = {c: [] for c in list(KEY_NAMES) + outputs}
     known["configuration"] = list(study.spec.configurations)
