@@ -49,9 +49,10 @@ FAST = {"reassoc", "contract"}
 
 
 @njit(cache=True, nogil=True, fastmath=FAST)
-def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, lam, Bm, Cmr, Cmi, Du, off, Ssel, eta,
-            peak, ptime, best_k, best_ts, best_lo, best_hi, best_last, best_eta, best_eta_next,
-            jx, jy, jpeak, jtime, normal_idx, min_normal, lim_idx, lim_val, last_y, seg):  # pragma: no cover - compiled
+def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm, Cmr, Cmi, Du, off, Ssel, Sm, Su,
+            absS, maxS, eta, peak, ptime, qrows, absB, maxB, jx, jy, jpeak, jtime, normal_idx, min_normal,
+            lim_idx, lim_val, last_y, stop, xtol_rel, cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u,
+            cand_eta, ncand):  # pragma: no cover - compiled
     """Advance from ``t0`` (in interval ``k0``) towards ``t[k1]``; returns ``(code, k)``.
 
     A *segment* is the part of an interval in one phase: the whole interval (the cached
@@ -59,17 +60,28 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, lam, Bm, Cmr, 
     per sub-grid point) or, for the first, its rest after ``t0`` (an event's time;
     factors computed here from ``lam``). ``eta`` (reduced modal state) is updated in
     place: at the start of the segment of interval ``k`` for EVENT and IRREGULAR, at
-    ``t[k + 1]`` for DIVERGED, at ``t[k1]`` for DONE. On EVENT ``seg`` holds the
-    segment's start time and the index of the sample where a switching function is
-    negative (the samples before it are taken). For every channel whose peak improves:
-    the interval, the segment's start and modal state, the bracket ``[lo, hi]`` around
-    the sample (segment times), whether it is the segment's last sample, and then the
-    modal state at the start of the next segment. The arithmetic is in real and
-    imaginary parts, contiguous along the modes, so that the inner loops vectorise.
+    ``t[k + 1]`` for DIVERGED, at ``t[k]`` for DONE (``k1``, or earlier when the
+    candidate buffer is nearly full).
+
+    Every sub-interval between two samples is checked with the bound of
+    :mod:`rfbi_cli.solve.exact.bounds` (``fgrid``: the modes' factors for the regular
+    sub-step). A switching function whose bound could reach zero is searched
+    (:func:`first_negative`); the earliest negative one is an EVENT: ``stop`` holds the
+    segment's start, the sample index, the switching row and the bracket ``[lo, hi]``
+    (segment times) of its first sign change; the samples before it are taken. A reported
+    quantity (``qrows``: the refined channels, then the journals as x, y pairs in ``jx``,
+    ``jy``) whose bound could beat its peak is a *candidate*: its quantity index, interval,
+    segment start, bracket, upper bound and the segment's start state are stored
+    (``ncand[0]`` of them) for the final search. The arithmetic is in real and imaginary
+    parts, contiguous along the modes, so that the inner loops vectorise.
     """
     n_sub, m = Er.shape
     n_out = Cmr.shape[0]
     n_sw = Ssel.shape[0]
+    n_ch = qrows.shape[0]
+    n_j = jx.shape[0]
+    n_b = absB.shape[0]
+    cap = cand_u.shape[0]
     er = np.empty(m)
     ei = np.empty(m)
     for i in range(m):
@@ -81,14 +93,34 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, lam, Bm, Cmr, 
     b1i = np.empty(m)
     jr = np.empty(m)
     ji = np.empty(m)
+    w = np.empty(m)
     y = np.empty(n_out)
+    yp = np.empty(n_out)
+    g = np.empty(n_sw)
+    gp = np.empty(n_sw)
+    bq = np.empty(n_b)
     taus = np.empty(n_sub + 1)
+    e0 = np.empty(m, dtype=np.complex128)
+    eta_hi = np.empty(m, dtype=np.complex128)
+    c0 = np.empty(m, dtype=np.complex128)
+    c1 = np.empty(m, dtype=np.complex128)
+    So = np.empty(n_sw)
+    for r in range(n_sw):
+        So[r] = _dot_off(Ssel, r, off)
+    for o in range(n_out):
+        yp[o] = last_y[o]
     for k in range(k0, k1):
         hk = t[k + 1] - t[k]
         if abs(hk - h) > 1e-9 * h:
-            seg[0] = t0 if k == k0 else t[k]
+            stop[0] = t0 if k == k0 else t[k]
             _store(eta, er, ei)
             return IRREGULAR, k
+        if ncand[0] + n_sub * (n_ch + n_j) > cap:
+            ncand[0] = _compact(cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, ncand[0], peak,
+                                jpeak, qrows)
+            if ncand[0] + n_sub * (n_ch + n_j) > cap:
+                _store(eta, er, ei)
+                return DONE, k
         ts = t0 if k == k0 else t[k]
         partial = ts != t[k]
         ns = segment_taus(t[k], h, n_sub, ts, taus)
@@ -98,11 +130,37 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, lam, Bm, Cmr, 
             u0x += sx * (ts - t[k])
             u0y += sy * (ts - t[k])
         for i in range(m):
-            c0 = Bm[i, 0] * u0x + Bm[i, 1] * u0y + Bm[i, 2]
-            c1 = Bm[i, 0] * sx + Bm[i, 1] * sy
-            b0r[i], b0i[i], b1r[i], b1i[i] = c0.real, c0.imag, c1.real, c1.imag
+            cc0 = Bm[i, 0] * u0x + Bm[i, 1] * u0y + Bm[i, 2]
+            cc1 = Bm[i, 0] * sx + Bm[i, 1] * sy
+            b0r[i], b0i[i], b1r[i], b1i[i] = cc0.real, cc0.imag, cc1.real, cc1.imag
+        for r in range(n_sw):
+            acc = 0.0
+            for o in range(n_out):
+                acc += Ssel[r, o] * yp[o]
+            gp[r] = acc
+        stored = False  # the segment's start state copied to e0, c0, c1
+        xtol = max(xtol_rel * taus[ns - 1], 1e-15) if ns > 0 else 1e-15
         for j in range(ns):
             tau = taus[j]
+            ta = taus[j - 1] if j > 0 else 0.0
+            delta = tau - ta
+            # the modes' weights on this sub-interval, from the state at its start
+            regular = not partial and abs(delta * n_sub - h) <= 1e-9 * h
+            wsum = 0.0
+            for i in range(m):
+                if j == 0:
+                    pr, pim = er[i], ei[i]
+                else:
+                    pr, pim = jr[i], ji[i]
+                lr, li = lam[i].real, lam[i].imag
+                l2r, l2i = lr * lr - li * li, 2.0 * lr * li
+                br = b0r[i] + b1r[i] * ta
+                bi = b0i[i] + b1i[i] * ta
+                cr = l2r * pr - l2i * pim + lr * br - li * bi + b1r[i]
+                ci = l2r * pim + l2i * pr + lr * bi + li * br + b1i[i]
+                f = fgrid[i] if regular else _factor(lam[i], delta)
+                w[i] = f * np.sqrt(cr * cr + ci * ci)
+                wsum += w[i]
             if partial:
                 for i in range(m):
                     e, p1, p2 = _phi(lam[i], tau)
@@ -119,40 +177,130 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, lam, Bm, Cmr, 
             ux, uy = u0x + sx * tau, u0y + sy * tau
             for o in range(n_out):
                 acc = 0.0
-                cr, ci = Cmr[o], Cmi[o]
+                cr_, ci_ = Cmr[o], Cmi[o]
                 for i in range(m):
-                    acc += cr[i] * jr[i] - ci[i] * ji[i]
+                    acc += cr_[i] * jr[i] - ci_[i] * ji[i]
                 y[o] = acc + off[o] + Du[o, 0] * ux + Du[o, 1] * uy + Du[o, 2]
+            # switching functions: a sign change cannot hide where min(ends) exceeds the bound
+            best_row, best_lo, best_hi = -1, 0.0, 0.0
             for r in range(n_sw):
-                g = 0.0
+                acc = 0.0
                 for o in range(n_out):
-                    g += Ssel[r, o] * y[o]
-                if g < 0.0:
-                    seg[0] = ts
-                    seg[1] = j
-                    _store(eta, er, ei)
-                    return EVENT, k
+                    acc += Ssel[r, o] * y[o]
+                g[r] = acc
+                lo_g = min(gp[r], acc)
+                if lo_g > maxS[r] * wsum:
+                    continue
+                bnd = 0.0
+                for i in range(m):
+                    bnd += absS[r, i] * w[i]
+                if lo_g > bnd:
+                    continue
+                if not stored:
+                    for i in range(m):
+                        e0[i] = complex(er[i], ei[i])
+                        c0[i] = complex(b0r[i], b0i[i])
+                        c1[i] = complex(b1r[i], b1i[i])
+                    stored = True
+                found, flo, fhi = first_negative(ta, tau, gp[r], acc, lam, e0, c0, c1, Sm[r], Su[r], So[r], absS[r],
+                                                 np.array([u0x, u0y, 1.0]), np.array([sx, sy, 0.0]), xtol)
+                if found and (best_row < 0 or fhi < best_hi):
+                    best_row, best_lo, best_hi = r, flo, fhi
+            if best_row >= 0:
+                stop[0] = ts
+                stop[1] = j
+                stop[2] = best_row
+                stop[3] = best_lo
+                stop[4] = best_hi
+                # the sub-interval up to the event, within [ta, best_hi]: a candidate where it could
+                # beat a peak (the caller cuts its bracket at the event)
+                _state_at(best_hi, lam, e0, c0, c1, eta_hi)
+                uh = np.array([u0x + sx * best_hi, u0y + sy * best_hi, 1.0])
+                for q in range(n_ch + n_j):
+                    if q < n_ch:
+                        top = max(abs(yp[qrows[q]]), abs(_row_split(eta_hi, Cmr[qrows[q]], Cmi[qrows[q]], Du[qrows[q]],
+                                                                     off[qrows[q]], uh)))
+                        bnd = 0.0
+                        for i in range(m):
+                            bnd += absB[q, i] * w[i]
+                        ub = top + bnd
+                        if ub <= peak[qrows[q]]:
+                            continue
+                    else:
+                        qq = q - n_ch
+                        xh = _row_split(eta_hi, Cmr[jx[qq]], Cmi[jx[qq]], Du[jx[qq]], off[jx[qq]], uh)
+                        yh = _row_split(eta_hi, Cmr[jy[qq]], Cmi[jy[qq]], Du[jy[qq]], off[jy[qq]], uh)
+                        top = max(np.hypot(yp[jx[qq]], yp[jy[qq]]), np.hypot(xh, yh))
+                        bx = 0.0
+                        by = 0.0
+                        for i in range(m):
+                            bx += absB[n_ch + qq, i] * w[i]
+                            by += absB[n_ch + n_j + qq, i] * w[i]
+                        ub = top + np.hypot(bx, by)
+                        if ub <= jpeak[qq]:
+                            continue
+                    nc = ncand[0]
+                    cand_q[nc], cand_k[nc], cand_ts[nc] = q, k, ts
+                    cand_lo[nc], cand_hi[nc], cand_u[nc] = ta, best_hi, ub
+                    for i in range(m):
+                        cand_eta[nc, i] = complex(er[i], ei[i])
+                    ncand[0] = nc + 1
+                _store(eta, er, ei)
+                return EVENT, k
             tt = ts + tau
             for o in range(n_out):
                 a = abs(y[o])
                 if a > peak[o]:
                     peak[o] = a
                     ptime[o] = tt
-                    best_k[o] = k
-                    best_ts[o] = ts
-                    best_lo[o] = taus[j - 1] if j > 0 else 0.0
-                    best_hi[o] = taus[j + 1] if j + 1 < ns else tau
-                    best_last[o] = j == ns - 1
-                    for i in range(m):
-                        best_eta[o, i] = complex(er[i], ei[i])
-            for q in range(jx.shape[0]):
+            for q in range(n_j):
                 rr = np.hypot(y[jx[q]], y[jy[q]])
                 if rr > jpeak[q]:
                     jpeak[q] = rr
                     jtime[q] = tt
+            # reported quantities: a candidate where the bound could beat the peak
+            for q in range(n_ch + n_j):
+                if q < n_ch:
+                    o = qrows[q]
+                    top = max(abs(yp[o]), abs(y[o]))
+                    if top + maxB[q] * wsum <= peak[o]:
+                        continue
+                    bnd = 0.0
+                    for i in range(m):
+                        bnd += absB[q, i] * w[i]
+                    ub = top + bnd
+                    if ub <= peak[o]:
+                        continue
+                else:
+                    qq = q - n_ch
+                    top = max(np.hypot(yp[jx[qq]], yp[jy[qq]]), np.hypot(y[jx[qq]], y[jy[qq]]))
+                    if top + (maxB[n_ch + qq] + maxB[n_ch + n_j + qq]) * wsum <= jpeak[qq]:
+                        continue
+                    bx = 0.0
+                    by = 0.0
+                    for i in range(m):
+                        bx += absB[n_ch + qq, i] * w[i]
+                        by += absB[n_ch + n_j + qq, i] * w[i]
+                    ub = top + np.hypot(bx, by)
+                    if ub <= jpeak[qq]:
+                        continue
+                nc = ncand[0]
+                cand_q[nc] = q
+                cand_k[nc] = k
+                cand_ts[nc] = ts
+                cand_lo[nc] = ta
+                cand_hi[nc] = tau
+                cand_u[nc] = ub
+                for i in range(m):
+                    cand_eta[nc, i] = complex(er[i], ei[i])
+                ncand[0] = nc + 1
             for q in range(normal_idx.shape[0]):
                 if y[normal_idx[q]] < min_normal[q]:
                     min_normal[q] = y[normal_idx[q]]
+            for o in range(n_out):
+                yp[o] = y[o]
+            for r in range(n_sw):
+                gp[r] = g[r]
         if ns == 0:  # the segment starts at the interval's end
             continue
         for i in range(m):
@@ -160,9 +308,6 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, lam, Bm, Cmr, 
             ei[i] = ji[i]
         for o in range(n_out):
             last_y[o] = y[o]
-            if best_k[o] == k and best_last[o]:
-                for i in range(m):
-                    best_eta_next[o, i] = complex(jr[i], ji[i])
         for q in range(lim_idx.shape[0]):
             if not (abs(y[lim_idx[q, 0]]) <= lim_val[q] and abs(y[lim_idx[q, 1]]) <= lim_val[q]):
                 _store(eta, er, ei)
@@ -173,6 +318,41 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, lam, Bm, Cmr, 
                 return DIVERGED, k
     _store(eta, er, ei)
     return DONE, k1
+
+
+@njit(cache=True, nogil=True)
+def _row_split(eta, cr, ci, du, off, u):  # pragma: no cover - compiled
+    """One output from the reduced modal state, its map split in real and imaginary parts."""
+    acc = off + du[0] * u[0] + du[1] * u[1] + du[2] * u[2]
+    for i in range(eta.shape[0]):
+        acc += cr[i] * eta[i].real - ci[i] * eta[i].imag
+    return acc
+
+
+@njit(cache=True, nogil=True)
+def _dot_off(Ssel, r, off):  # pragma: no cover - compiled
+    acc = 0.0
+    for o in range(off.shape[0]):
+        acc += Ssel[r, o] * off[o]
+    return acc
+
+
+@njit(cache=True, nogil=True)
+def _compact(cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, n, peak, jpeak, qrows):  # pragma: no cover
+    """Drop the candidates that can no longer beat their quantity's peak; the new count."""
+    n_ch = qrows.shape[0]
+    kept = 0
+    for c in range(n):
+        q = cand_q[c]
+        p = peak[qrows[q]] if q < n_ch else jpeak[q - n_ch]
+        if cand_u[c] <= p:
+            continue
+        cand_q[kept], cand_k[kept], cand_ts[kept] = cand_q[c], cand_k[c], cand_ts[c]
+        cand_lo[kept], cand_hi[kept], cand_u[kept] = cand_lo[c], cand_hi[c], cand_u[c]
+        for i in range(cand_eta.shape[1]):
+            cand_eta[kept, i] = cand_eta[c, i]
+        kept += 1
+    return kept
 
 
 @njit(cache=True, nogil=True)
@@ -274,6 +454,203 @@ def sample(tau, lam, e0, c0, c1, Cm, Du, off, u0, slope):  # pragma: no cover - 
     return Y, etas
 
 
+@njit(cache=True, nogil=True)
+def _factor(lam, delta):  # pragma: no cover - compiled
+    """A mode's bound factor on a sub-interval of length ``delta`` (see exact.bounds)."""
+    a2 = lam.real * lam.real + lam.imag * lam.imag
+    f = delta * delta / 8.0
+    if a2 > 0.0 and 2.0 / a2 < f:
+        f = 2.0 / a2
+    if lam.real > 0.0:
+        f *= np.exp(lam.real * delta)
+    return f * (1.0 + 1e-9)
+
+
+@njit(cache=True, nogil=True)
+def _state_at(x, lam, e0, c0, c1, eta):  # pragma: no cover - compiled
+    """The reduced modal state at segment time ``x`` into ``eta``."""
+    for i in range(lam.shape[0]):
+        e, p1, p2 = _phi(lam[i], x)
+        eta[i] = e * e0[i] + p1 * c0[i] + p2 * c1[i]
+
+
+@njit(cache=True, nogil=True)
+def _row(x, eta, cm, du, off, u0, slope):  # pragma: no cover - compiled
+    """One output row (or switching function) from the modal state at segment time ``x``."""
+    acc = off + du[0] * (u0[0] + slope[0] * x) + du[1] * (u0[1] + slope[1] * x) + du[2]
+    for i in range(eta.shape[0]):
+        acc += cm[i].real * eta[i].real - cm[i].imag * eta[i].imag
+    return acc
+
+
+@njit(cache=True, nogil=True)
+def _curvatures(a, eta, lam, c0, c1, d2):  # pragma: no cover - compiled
+    """``|lam^2 eta(a) + lam (b0 + b1 a) + b1|`` of every mode into ``d2``."""
+    for i in range(lam.shape[0]):
+        d2[i] = abs(lam[i] * lam[i] * eta[i] + lam[i] * (c0[i] + c1[i] * a) + c1[i])
+
+
+@njit(cache=True, nogil=True)
+def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, xtol):  # pragma: no cover
+    """The first sign change of a switching function in ``[a, b]`` of a segment, rigorously.
+
+    Depth-first, left piece first. A piece ``[p, p + d]`` holds no negative value when
+    both its ends exceed the interpolation bound, or, from a non-negative start, when the
+    concave minorant ``g(p) + g'(p) s - M s^2 / 2`` (``M`` bounds ``|g''|`` on the piece)
+    is positive at its end. A piece with a sign change at its ends is the bracket once
+    ``g`` is provably monotone on it (``g'(p) + M d < 0``: one root) or narrower than
+    ``xtol``. Other pieces are halved, down to ``xtol``. A value counts as negative
+    below ``-noise``, the rounding of the modal sum (64 ulps of the sum of its terms'
+    magnitudes at the ends): a function that starts at zero at an event (a slip's
+    velocity) is not an event at once. Returns ``(found, lo, hi)``: ``g(lo) >= -noise >
+    g(hi)``, everything before ``lo`` proven non-negative (up to dips narrower than
+    ``xtol``), a single root in between.
+    """
+    m = lam.shape[0]
+    d2 = np.empty(m)
+    eta = np.empty(m, dtype=np.complex128)
+    depth = 128
+    st_a = np.empty(depth)
+    st_b = np.empty(depth)
+    st_ga = np.empty(depth)
+    st_gb = np.empty(depth)
+    st_eta = np.empty((depth, m), dtype=np.complex128)  # the state at each piece's start
+    scale = abs(so) + abs(su[2])
+    for x in (a, b):
+        scale += abs(su[0] * (u0[0] + slope[0] * x)) + abs(su[1] * (u0[1] + slope[1] * x))
+        _state_at(x, lam, e0, c0, c1, eta)
+        for i in range(m):
+            scale += abs(sm[i]) * abs(eta[i])
+    noise = 64.0 * 2.2e-16 * scale
+    if a == 0.0 and ga < 0.0:
+        ga = 0.0  # the segment starts at an event: consistent there by construction
+    if -noise <= ga < 0.0:
+        ga = 0.0
+    if -noise <= gb < 0.0:
+        gb = 0.0
+    du_slope = su[0] * slope[0] + su[1] * slope[1]
+    _state_at(a, lam, e0, c0, c1, eta)
+    n = 1
+    st_a[0], st_b[0], st_ga[0], st_gb[0] = a, b, ga, gb
+    for i in range(m):
+        st_eta[0, i] = eta[i]
+    while n > 0:
+        n -= 1
+        pa, pb, fa, fb = st_a[n], st_b[n], st_ga[n], st_gb[n]
+        d = pb - pa
+        _curvatures(pa, st_eta[n], lam, c0, c1, d2)
+        curv = 0.0
+        bnd = 0.0
+        dg = du_slope
+        for i in range(m):
+            curv += abss[i] * d2[i] * (np.exp(lam[i].real * d) if lam[i].real > 0.0 else 1.0)
+            bnd += abss[i] * d2[i] * _factor(lam[i], d)
+            dv = lam[i] * st_eta[n, i] + c0[i] + c1[i] * pa
+            dg += sm[i].real * dv.real - sm[i].imag * dv.imag
+        if fb < 0.0:
+            if d <= xtol or (fa >= 0.0 and dg + curv * d < 0.0):
+                return True, pa, pb
+        else:
+            if min(fa, fb) > bnd:
+                continue
+            if fa >= 0.0 and fa + dg * d - 0.5 * curv * d * d > 0.0:
+                continue  # the concave minorant is positive at both ends
+            if d <= xtol or n + 2 > depth:
+                continue  # a dip narrower than the tolerance
+        mid = pa + 0.5 * d
+        if not (pa < mid < pb):
+            if fb < 0.0:
+                return True, pa, pb
+            continue
+        _state_at(mid, lam, e0, c0, c1, eta)
+        fm = _row(mid, eta, sm, su, so, u0, slope)
+        if -noise <= fm < 0.0:
+            fm = 0.0
+        if fm < 0.0:  # the first sign change is in the left half
+            st_a[n], st_b[n], st_ga[n], st_gb[n] = pa, mid, fa, fm
+            n += 1
+        else:
+            for i in range(m):
+                st_eta[n + 1, i] = st_eta[n, i]  # the left half starts where its parent did
+                st_eta[n, i] = eta[i]
+            st_a[n], st_b[n], st_ga[n], st_gb[n] = mid, pb, fm, fb
+            st_a[n + 1], st_b[n + 1], st_ga[n + 1], st_gb[n + 1] = pa, mid, fa, fm
+            n += 2
+    return False, a, b
+
+
+@njit(cache=True, nogil=True)
+def _value(x, eta, Cr, du, off, u0, slope):  # pragma: no cover - compiled
+    """sqrt(sum_r y_r(x)^2) of the rows ``Cr`` (one row: |y|) from the modal state at ``x``."""
+    acc2 = 0.0
+    for r in range(Cr.shape[0]):
+        v = _row(x, eta, Cr[r], du[r], off[r], u0, slope)
+        acc2 += v * v
+    return np.sqrt(acc2)
+
+
+@njit(cache=True, nogil=True)
+def peak_search(lo, hi, lam, e0, c0, c1, Cr, du, off, u0, slope, best, t_best, rtol, atol):  # pragma: no cover
+    """The largest value of a reported quantity in ``[lo, hi]`` of a segment, rigorously.
+
+    Depth-first bisection: a piece is dropped once the larger of its end values plus its
+    interpolation bound (for a journal, the length of the x and y bounds) cannot beat the
+    best value found by more than ``rtol`` of it (plus ``atol``). Returns the best value
+    and its segment time (``t_best`` unchanged if nothing beat ``best``).
+    """
+    m = lam.shape[0]
+    d2 = np.empty(m)
+    eta = np.empty(m, dtype=np.complex128)
+    absC = np.abs(Cr)
+    depth = 256
+    st_a = np.empty(depth)
+    st_b = np.empty(depth)
+    st_va = np.empty(depth)
+    st_vb = np.empty(depth)
+    st_eta = np.empty((depth, m), dtype=np.complex128)
+    _state_at(hi, lam, e0, c0, c1, eta)
+    vb = _value(hi, eta, Cr, du, off, u0, slope)
+    _state_at(lo, lam, e0, c0, c1, eta)
+    va = _value(lo, eta, Cr, du, off, u0, slope)
+    if va > best:
+        best, t_best = va, lo
+    if vb > best:
+        best, t_best = vb, hi
+    n = 1
+    st_a[0], st_b[0], st_va[0], st_vb[0] = lo, hi, va, vb
+    for i in range(m):
+        st_eta[0, i] = eta[i]
+    while n > 0:
+        n -= 1
+        pa, pb, fa, fb = st_a[n], st_b[n], st_va[n], st_vb[n]
+        d = pb - pa
+        _curvatures(pa, st_eta[n], lam, c0, c1, d2)
+        for i in range(m):
+            d2[i] *= _factor(lam[i], d)
+        b2 = 0.0
+        for r in range(Cr.shape[0]):
+            bnd = 0.0
+            for i in range(m):
+                bnd += absC[r, i] * d2[i]
+            b2 += bnd * bnd
+        if max(fa, fb) + np.sqrt(b2) <= best * (1.0 + rtol) + atol:
+            continue
+        mid = pa + 0.5 * d
+        if not (pa < mid < pb) or n + 2 > depth:
+            continue
+        _state_at(mid, lam, e0, c0, c1, eta)
+        vm = _value(mid, eta, Cr, du, off, u0, slope)
+        if vm > best:
+            best, t_best = vm, mid
+        for i in range(m):
+            st_eta[n + 1, i] = st_eta[n, i]  # the left half starts where its parent did
+            st_eta[n, i] = eta[i]
+        st_a[n], st_b[n], st_va[n], st_vb[n] = mid, pb, vm, fb
+        st_a[n + 1], st_b[n + 1], st_va[n + 1], st_vb[n + 1] = pa, mid, fa, vm
+        n += 2
+    return best, t_best
+
+
 def warm_up() -> None:
     """Compile (or load from numba's cache) every kernel, e.g. before forking workers."""
     c = np.zeros(1, dtype=np.complex128)
@@ -284,10 +661,16 @@ def warm_up() -> None:
     i0 = np.zeros(0, dtype=np.int64)
     f1 = np.zeros(1)
     r2 = np.zeros((1, 1))
-    advance(0, 0.0, 1, t, a, a, 1.0, r2, r2, r2, r2, r2, r2, c + 1j, np.zeros((1, 3), dtype=np.complex128), r2, r2,
-            np.zeros((1, 3)), np.zeros(1), np.zeros((0, 1)), c.copy(), np.zeros(1), np.zeros(1), np.full(1, -1),
-            f1.copy(), f1.copy(), f1.copy(), np.zeros(1, dtype=np.bool_), z2.copy(), z2.copy(), i0, i0, np.zeros(0),
-            np.zeros(0), i0, np.zeros(0), np.zeros((0, 2), dtype=np.int64), np.zeros(0), np.zeros(1), np.zeros(2))
+    cap = 8
+    advance(0, 0.0, 1, t, a, a, 1.0, r2, r2, r2, r2, r2, r2, f1.copy(), c + 1j, np.zeros((1, 3), dtype=np.complex128),
+            r2, r2, np.zeros((1, 3)), np.zeros(1), np.zeros((0, 1)), np.zeros((0, 1), dtype=np.complex128),
+            np.zeros((0, 3)), np.zeros((0, 1)), np.zeros(0), c.copy(), np.zeros(1), np.zeros(1), i0,
+            np.zeros((0, 1)), np.zeros(0), i0, i0, np.zeros(0), np.zeros(0), i0, np.zeros(0),
+            np.zeros((0, 2), dtype=np.int64), np.zeros(0), np.zeros(1), np.zeros(5), 1e-9,
+            np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int64), np.zeros(cap), np.zeros(cap), np.zeros(cap),
+            np.zeros(cap), np.zeros((cap, 1), dtype=np.complex128), np.zeros(1, dtype=np.int64))
     switch_at(0.5, c + 1j, c, c, c, c, r3, 0.0, r3, r3)
     brent_root(0.0, 1.0, -1.0, 1.0, 1e-9, c + 1j, c, c, c, c, r3, 0.0, r3, r3)
     sample(np.array([0.5]), c + 1j, c, c, c, z2, np.zeros((1, 3)), np.zeros(1), r3, r3)
+    first_negative(0.0, 1.0, 1.0, 1.0, c - 1.0, c, c, c, c, r3, 0.0, f1, r3, r3, 1e-9)
+    peak_search(0.0, 1.0, c - 1.0, c, c, c, z2, np.zeros((1, 3)), f1, r3, r3, 0.0, -1.0, 1e-9, 1e-12)

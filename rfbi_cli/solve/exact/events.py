@@ -30,30 +30,19 @@ class EventHandling:
             self._ssel[key] = np.array(rows) if rows else np.zeros((0, len(self.names)))
         return self._ssel[key]
 
-    def locate(self, seg: Segment, row: int, tau: np.ndarray, j: int) -> float:
-        """The event time in (tau[j-1], tau[j]] of segment ``seg`` where switching function
-        ``row`` turns negative.
+    def locate(self, seg: Segment, row: int, lo: float, hi: float, span: float) -> float:
+        """The event time in ``(lo, hi]`` of segment ``seg`` where switching function ``row``
+        turns negative (``g(lo) >= 0 > g(hi)``, nothing negative before ``lo``: the bracket
+        of :func:`~rfbi_cli.solve.kernels.first_negative`); ``span`` is the segment's length.
 
         The function is evaluated in closed form on the reduced modes (one of each
         conjugate pair). The time returned is on the violated side of the root (g <= 0
         there), so the phase change it triggers never depends on a tolerance in the
         force comparison.
         """
-        m, eta0, b0, b1, u0, slope, off = seg.m, seg.eta0, seg.b0, seg.b1, seg.u0, seg.slope, seg.off
-        sel = self.ssel(m.key)[row]
-        sm = np.ascontiguousarray(sel @ m.Cm_red)
-        su = np.ascontiguousarray(sel @ m.Du)
-        so = float(sel @ off)
-        lam = m.lam[m.red]
-        e0, c0, c1 = eta0[m.red], b0[m.red], b1[m.red]
-        args = (lam, e0, c0, c1, sm, su, so, u0, slope)
-        from ..kernels import brent_root, switch_at
+        g, args = self.switching_function(seg, row)
+        from ..kernels import brent_root
 
-        def g(x: float) -> float:
-            return switch_at(x, *args)
-
-        hi = float(tau[j])
-        lo = float(tau[j - 1]) if j > 0 else 0.0
         g_lo = g(lo)
         if g_lo <= 0.0:
             # a function that starts at zero (a slip that just began): step back from hi
@@ -66,12 +55,53 @@ class EventHandling:
             else:
                 return hi if lo == 0.0 and hi <= 1e-12 else lo + 1e-3 * (hi - lo)
             lo = x
-        tol = max(self.opts.tolerance * float(tau[-1]), 1e-15)
+        tol = max(self.opts.tolerance * span, 1e-15)
         g_hi = g(hi)
         x = lo if g_hi > 0.0 else float(brent_root(lo, hi, g_lo, g_hi, tol, *args))
         while g(x) > 0.0 and x < hi:
             x = min(hi, x + tol)
         return x
+
+    def switching_function(self, seg: Segment, row: int):
+        """Switching function ``row`` of a segment as a function of segment time, and the
+        arguments of :func:`~rfbi_cli.solve.kernels.switch_at` that evaluate it."""
+        m = seg.m
+        sel = self.ssel(m.key)[row]
+        sm = np.ascontiguousarray(sel @ m.Cm_red)
+        su = np.ascontiguousarray(sel @ m.Du)
+        so = float(sel @ seg.off)
+        args = (m.lam[m.red], seg.eta0[m.red], seg.b0[m.red], seg.b1[m.red], sm, su, so, seg.u0, seg.slope)
+        from ..kernels import switch_at
+
+        def g(x: float) -> float:
+            return switch_at(x, *args)
+
+        return g, args
+
+    def first_sign_change(self, seg: Segment, row: int, a: float, b: float, ga: float, gb: float,
+                          span: float) -> tuple[bool, float, float]:
+        """:func:`~rfbi_cli.solve.kernels.first_negative` on switching function ``row`` in
+        ``[a, b]`` of a segment (its length ``span``)."""
+        from ..kernels import first_negative
+
+        _, (lam, e0, c0, c1, sm, su, so, u0, slope) = self.switching_function(seg, row)
+        absS = self.bound_maps(seg.key)[2][row]
+        return first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, absS, u0, slope,
+                              max(self.opts.tolerance * span, 1e-15))
+
+    def bound_maps(self, key: tuple[int, ...]) -> tuple:
+        """The bounds' maps of a phase (cached): the switching functions on the reduced modes
+        (``Sm``) and on the inputs (``Su``), ``|Sm|`` and its row maxima, and ``|C|`` of the
+        reported quantities' rows (:attr:`quantity_rows`) with its row maxima."""
+        if key not in self._bounds:
+            m = self.mp(key)
+            S = self.ssel(key)
+            Sm = np.ascontiguousarray(S @ m.Cm_red)
+            Su = np.ascontiguousarray(S @ m.Du)
+            absS = np.ascontiguousarray(np.abs(Sm))
+            absB = np.ascontiguousarray(np.abs(m.Cm_red[self.quantity_rows]))
+            self._bounds[key] = (Sm, Su, absS, absS.max(axis=1, initial=0.0), absB, absB.max(axis=1, initial=0.0))
+        return self._bounds[key]
 
     def switch(self, seg: Segment, row: int, tau_e: float) -> None:
         """At an event of segment ``seg`` (its time ``tau_e``, switching function ``row``):

@@ -1,47 +1,59 @@
-"""Peaks of an exact run: samples into the tracker, the brackets kept around the best
-samples, and their final polish to the true extremum."""
+"""Peaks of an exact run: samples into the tracker, the sub-intervals whose bound could
+beat a reported peak kept as candidates, and the final bounded search among them."""
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .segment import Segment, State
 
 
 class PeakCapture:
-    """The peak methods of :class:`~.run.ExactRun` (a mixin on its state)."""
+    """The peak methods of :class:`~.run.ExactRun` (a mixin on its state).
+
+    The reported quantities are the refined channels (``refine`` on the output) and the
+    journal orbits; quantity ``q`` reads the output rows ``self.quantities[q]`` (one, or a
+    journal's x and y) and keeps its candidates in ``self.candidates[q]``: ``(upper bound,
+    segment, lo, hi)``.
+    """
 
     def take(self, seg: Segment, tau: np.ndarray, Y: np.ndarray) -> None:
-        """Samples of a segment into the peaks, the normal-force minima and the history.
-
-        For each channel whose peak improves, the brackets around its best sample are
-        kept (with the segment's closed form) for the final polish; a best sample at the
-        segment's end also brackets the start of the next segment.
-        """
+        """Samples of a segment into the peaks, the normal-force minima and the history."""
         if len(tau) == 0:
             return
-        t0 = seg.t0
-        for c in self.pending:
-            self.brackets[c].append((seg, 0.0, float(tau[0])))
-        self.pending = []
-        old = self.tracker.peak.copy()
-        self.tracker.update(t0 + tau, Y)
-        for c in np.nonzero(self.tracker.peak > old)[0]:
-            if c not in self.refined:
-                continue
-            k = int(np.argmax(np.abs(Y[c])))
-            lo = float(tau[k - 1]) if k > 0 else 0.0
-            hi = float(tau[k + 1]) if k + 1 < len(tau) else float(tau[k])
-            self.brackets[int(c)] = [(seg, lo, hi)]
-            if k == len(tau) - 1:
-                self.pending.append(int(c))
+        self.tracker.update(seg.t0 + tau, Y)
         for name, i in zip(self.iso_names, self._normal_idx):
             nmin = float(Y[i].min())
             if nmin < self.min_normal[name]:
                 self.min_normal[name] = nmin
         if self.history is not None:
-            self.history.add(t0 + tau, Y, seg.key)
+            self.history.add(seg.t0 + tau, Y, seg.key)
+
+    def quantity_peak(self, q: int) -> float:
+        n_ch = len(self._qrows)
+        return float(self.tracker.peak[self._qrows[q]] if q < n_ch else self.tracker.journal_peak[q - n_ch])
+
+    def bound_peaks(self, seg: Segment, tau_a: np.ndarray, tau: np.ndarray, Y: np.ndarray, W: np.ndarray,
+                    y_start: np.ndarray, cut: float | None = None) -> None:
+        """The candidates among consecutive sub-intervals of a segment (from ``tau_a`` to
+        the samples ``tau``, outputs ``Y`` there, the modes' weights ``W`` of
+        :func:`.bounds.weights`, the outputs ``y_start`` at ``tau_a[0]``): those whose bound
+        could beat the peak, their brackets ending at ``cut`` if given (an event)."""
+        if len(tau) == 0 or not self.quantities:
+            return
+        Bq = self.bound_maps(seg.key)[4] @ W
+        Yall = np.column_stack([y_start, Y])
+        n_ch, n_j = len(self._qrows), len(self._jx)
+        for q, rows in enumerate(self.quantities):
+            if len(rows) == 1:
+                v, b = np.abs(Yall[rows[0]]), Bq[q]
+            else:
+                qq = q - n_ch
+                v, b = np.hypot(Yall[rows[0]], Yall[rows[1]]), np.hypot(Bq[n_ch + qq], Bq[n_ch + n_j + qq])
+            U = np.maximum(v[:-1], v[1:]) + b
+            for j in np.nonzero(U > self.quantity_peak(q))[0]:
+                hi = float(tau[j]) if cut is None else min(float(tau[j]), cut)
+                self.candidates[q].append((float(U[j]), seg, float(tau_a[j]), hi))
 
     def offer_point(self, m, st: State, u: np.ndarray) -> np.ndarray:
         Y = self.outputs_now(m.key, st, u)[:, None]
@@ -51,39 +63,28 @@ class PeakCapture:
         return Y[:, 0]
 
     def refine_peaks(self) -> None:
-        """Move every reported channel's peak to the true extremum near its best sample."""
-        for c, brackets in self.brackets.items():
-            for seg, lo, hi in brackets:
-                self.refine(c, seg, lo, hi)
+        """Every reported peak to the true maximum within ``tolerance`` (relative): the
+        candidates searched (:func:`~rfbi_cli.solve.kernels.peak_search`) in order of their
+        bounds, until no remaining bound can beat the peak found."""
+        from ..kernels import peak_search
 
-    def refine(self, c: int, seg: Segment, a: float, b: float, points: int = 16) -> None:
-        """Offer channel ``c``'s extremum in ``[a, b]`` of a segment.
-
-        The closed form is sampled at ``points`` + 1 times across the bracket (it may hold
-        a few extrema of fast, lightly damped modes); the largest is then polished to a
-        root of the channel's derivative.
-        """
-        if b <= a:
-            return
-        seg = seg.closed()
-        m, t0, eta0, b0, b1, u0, slope, off = seg.m, seg.t0, seg.eta0, seg.b0, seg.b1, seg.u0, seg.slope, seg.off
-
-        def value(x) -> np.ndarray:
-            x = np.atleast_1d(x)
-            eta = m.eta_at(eta0, b0, b1, x)
-            return (m.Cm[c] @ eta).real + m.Du[c] @ (u0[:, None] + slope[:, None] * x[None, :]) + off[c]
-
-        def deriv(x: float) -> float:
-            eta = m.eta_at(eta0, b0, b1, x)[:, 0]
-            deta = m.lam * eta + b0 + b1 * x
-            return float((m.Cm[c] @ deta).real + m.Du[c] @ slope)
-
-        xs = np.linspace(a, b, points + 1)
-        ys = value(xs)
-        i = int(np.argmax(np.abs(ys)))
-        self.tracker.offer(c, t0 + xs[i], float(ys[i]))
-        lo, hi = xs[max(i - 1, 0)], xs[min(i + 1, points)]
-        for left, right in ((lo, xs[i]), (xs[i], hi)):
-            if right > left and deriv(left) * deriv(right) < 0:
-                x = brentq(deriv, left, right, xtol=1e-12 * max(right, 1e-9))
-                self.tracker.offer(c, t0 + x, float(value(x)[0]))
+        rtol = self.opts.tolerance
+        n_ch = len(self._qrows)
+        for q, cands in enumerate(self.candidates):
+            rows = np.array(self.quantities[q])
+            cands.sort(key=lambda c: -c[0])
+            for U, seg, lo, hi in cands:
+                best = self.quantity_peak(q)
+                if U <= best * (1.0 + rtol):
+                    break
+                seg = seg.closed()
+                m, r = seg.m, seg.m.red
+                val, tb = peak_search(lo, hi, m.lam[r], seg.eta0[r], seg.b0[r], seg.b1[r],
+                                      np.ascontiguousarray(m.Cm_red[rows]), np.ascontiguousarray(m.Du[rows]),
+                                      np.ascontiguousarray(seg.off[rows]), seg.u0, seg.slope, best, -1.0, rtol, 0.0)
+                if tb >= 0.0 and val > best:
+                    if q < n_ch:
+                        self.tracker.offer(int(rows[0]), seg.t0 + tb, val)
+                    else:
+                        self.tracker.journal_peak[q - n_ch] = val
+                        self.tracker.journal_time[q - n_ch] = seg.t0 + tb

@@ -9,6 +9,7 @@ import numpy as np
 from ..base import Excitation, SolveResult
 from ..skeleton import MAX_SWITCHES as MAX_EVENTS_AT_ONE_TIME
 from ..skeleton import Run
+from .bounds import subintervals, weights
 from .compiled import CompiledMarch
 from .energy import EnergyAccount, NoEnergy
 from .events import EventHandling
@@ -30,14 +31,18 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         super().__init__(system, excitation, method.options)
         self.method = method
         self.modal: dict[tuple[int, ...], ModalPhase] = system.modal_cache
-        self.brackets: dict[int, list] = {}
-        self.pending: list[int] = []
         self._ssel: dict[tuple[int, ...], np.ndarray] = {}
         self._direct: dict[tuple[int, ...], tuple] = {}
-        #: channels whose peaks are reported: polished to the true extremum
-        self.refined = {i for i, o in enumerate(system.outputs) if o.refine}
+        self._bounds: dict[tuple[int, ...], tuple] = {}
+        self._cand: tuple | None = None  # the compiled loop's candidate buffers
+        #: reported quantities, bounded between samples: the refined channels, then the journal orbits
+        self._qrows = np.array([i for i, o in enumerate(system.outputs) if o.refine], dtype=np.int64)
         self._jx = np.array([ix for _, ix, _ in self.tracker.journals], dtype=np.int64)
         self._jy = np.array([iy for _, _, iy in self.tracker.journals], dtype=np.int64)
+        self.quantities = [(int(c),) for c in self._qrows] + [(int(x), int(y)) for x, y in zip(self._jx, self._jy)]
+        #: the output rows of the bounds' |C| (:meth:`bound_maps`): refined channels, journal x, journal y
+        self.quantity_rows = np.concatenate([self._qrows, self._jx, self._jy]).astype(np.int64)
+        self.candidates: list[list] = [[] for _ in self.quantities]
         self._normal_idx = np.array([self.idx[f"normal_{n}"] for n in self.iso_names], dtype=np.int64)
         self._force_normal_idx = [(self.idx[f"stick_force_{n}"], self.idx[f"normal_{n}"]) for n in self.iso_names]
         self._lim_idx = np.array([[ix, iy] for ix, iy, _ in self.limits], dtype=np.int64).reshape(-1, 2)
@@ -163,7 +168,11 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         return all(abs(y[ix]) <= lim and abs(y[iy]) <= lim for ix, iy, lim in self.limits)
 
     def interval(self, t_k: float, h: float, u_k: np.ndarray, slope: np.ndarray) -> None:
-        """Integrate over one input interval [t_k, t_k + h], handling every event in it."""
+        """Integrate over one input interval [t_k, t_k + h], handling every event in it.
+
+        The same algorithm as the compiled loop in numpy: the samples, the bounds of every
+        sub-interval (:mod:`.bounds`), the first sign change searched where a switching
+        function's bound fails, the candidates for the peaks."""
         t_end = t_k + h
         n_sub = self.method._substeps(h)
         events_here = 0
@@ -186,19 +195,28 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
                     e, p1, p2 = phi_functions(m.lam[:, None], tau[None, :])
                 eta = e * eta0[:, None] + p1 * b0[:, None] + p2 * b1[:, None]
                 Y = m.outputs(eta, u0[:, None] + slope[:, None] * tau[None, :], off)
+                eta_red = eta[m.red]
                 eta_end = lambda: eta[:, -1]  # noqa: E731
-            S = self.ssel(key) @ Y
-            hit = np.nonzero((S < 0).any(axis=0))[0] if S.size else ()
-            if len(hit) == 0:
+            tau_a, delta = subintervals(tau)
+            W = weights(m.lam[m.red], np.column_stack([eta0[m.red], eta_red[:, :-1]]), b0[m.red], b1[m.red],
+                        tau_a, delta)
+            hit = self.first_event(seg, tau, Y, W, float(tau[-1]) if len(tau) else 0.0)
+            if hit is None:
                 self.energy.add(seg, self.z, tau)
                 self.take(seg, tau, Y)
+                self.bound_peaks(seg, tau_a, tau, Y, W, self.last_Y)
                 self.eta, self.t, self.last_Y = eta_end(), t_end, Y[:, -1]
                 return
-            j = int(hit[0])
-            row = int(np.nonzero(S[:, j] < 0)[0][0])
-            tau_e = self.locate(seg, row, tau, j)
+            j, row, lo, hi = hit
+            tau_e = self.locate(seg, row, lo, hi, float(tau[-1]))
             self.energy.add(seg, self.z, tau[:j], end=tau_e)
             self.take(seg, tau[:j], Y[:, :j])  # the samples before the event
+            self.bound_peaks(seg, tau_a[:j], tau[:j], Y[:, :j], W[:, :j], self.last_Y)
+            # the sub-interval the event cuts short, bounded on [tau_a[j], hi] (its samples' weights)
+            u_hi = u0 + slope * hi
+            Y_hi = m.outputs(seg.eta(hi), u_hi[:, None], off)
+            self.bound_peaks(seg, tau_a[j:j + 1], np.array([hi]), Y_hi, W[:, j:j + 1],
+                             Y[:, j - 1] if j > 0 else self.last_Y, cut=tau_e)
             self.switch(seg, row, tau_e)
             events_here += 1
             if events_here > 10 * MAX_EVENTS_AT_ONE_TIME:
@@ -206,3 +224,26 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
             if t_end - self.t <= 1e-12 * h:
                 self.t = t_end
                 return
+
+    def first_event(self, seg: Segment, tau: np.ndarray, Y: np.ndarray, W: np.ndarray,
+                    span: float) -> tuple[int, int, float, float] | None:
+        """The first sign change of a switching function among a segment's sub-intervals:
+        ``(sample j, row, lo, hi)`` (the change in ``[lo, hi]``, before sample ``j``) or None.
+        A sub-interval whose ends both exceed its bound holds none; the others are searched."""
+        S = self.ssel(seg.key) @ Y
+        if S.size == 0:
+            return None
+        G = np.column_stack([self.ssel(seg.key) @ self.last_Y, S])
+        B = self.bound_maps(seg.key)[2] @ W
+        tau_a = subintervals(tau)[0]
+        fails = np.minimum(G[:, :-1], G[:, 1:]) <= B
+        for j in np.nonzero(fails.any(axis=0))[0]:
+            best = None
+            for row in np.nonzero(fails[:, j])[0]:
+                found, lo, hi = self.first_sign_change(seg, int(row), float(tau_a[j]), float(tau[j]),
+                                                       float(G[row, j]), float(G[row, j + 1]), span)
+                if found and (best is None or hi < best[3]):
+                    best = (int(j), int(row), lo, hi)
+            if best is not None:
+                return best
+        return None
