@@ -34,6 +34,7 @@ from bench.cases import section_cases  # noqa: E402
 from bench.context import ROOT, Context, log  # noqa: E402
 from bench.duration import section_duration  # noqa: E402
 from bench.eigen import section_eigen  # noqa: E402
+from bench.exact_accuracy import section_exact_accuracy  # noqa: E402
 from bench.elements import section_elements  # noqa: E402
 from bench.friction import section_friction  # noqa: E402
 from bench.machine import loadavg, machine_info  # noqa: E402
@@ -56,6 +57,7 @@ SECTIONS: dict[str, tuple[Callable[[Context], dict[str, Any]], bool]] = {
     "sweep": (section_sweep, True),
     "friction": (section_friction, False),
     "rotor_basis": (section_rotor_basis, False),
+    "exact_accuracy": (section_exact_accuracy, False),
     "eigen": (section_eigen, True),
     "memory_worker": (section_memory_worker, True),
     "memory_sweep": (section_memory_sweep, False),

@@ -1,0 +1,148 @@
+"""Guarantees between samples: the interpolation bound, the bounded searches, and runs
+whose events and peaks no longer depend on the sampling step (issue 12)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from rfbi_cli.case.build import build_parts, speed_rad_s
+from rfbi_cli.case.excitation import make_excitation
+from rfbi_cli.case.simulate import solver_options
+from rfbi_cli.config import load_config
+from rfbi_cli.model.system import assemble
+from rfbi_cli.solve.exact import Exact
+from rfbi_cli.solve.exact.bounds import weights
+from rfbi_cli.solve.exact.modal import ModalPhase
+from rfbi_cli.solve.kernels import first_negative, peak_search
+
+#: Guaranteed peaks: relative error target, and the slips' absolute one [m].
+GUARANTEED = ("disk_acc", "machine_floor_acc", "journal_0", "drift_1")
+SLIPS = ("slip_machine", "slip_building")
+
+
+def solve(sets, configuration, **opts):
+    cfg = load_config(sets=sets)
+    system = assemble(build_parts(cfg), configuration, speed_rad_s(cfg.machine.speed_rpm))
+    return Exact(replace(solver_options(cfg), **opts)).solve(system, make_excitation(cfg, None))
+
+
+@pytest.mark.parametrize("key", [(0,), (1,), (-1,)])
+def test_interpolation_bound_covers_every_output_on_a_dense_grid(key):
+    """|g - straight line through its ends| <= B for every output, from random states and inputs."""
+    cfg = load_config()
+    system = assemble(build_parts(cfg), "rotor-rfbi-structure", speed_rad_s(cfg.machine.speed_rpm))
+    m = ModalPhase.build(system, key)
+    rng = np.random.default_rng(7)
+    for trial in range(3):
+        eta0 = m.Vinv @ (rng.normal(size=len(m.lam)) * 1e-3)
+        u0, s = np.array([*rng.normal(size=2), 1.0]), np.array([*rng.normal(size=2) * 30, 0.0])
+        b0, b1 = m.Bm @ u0, m.Bm @ s
+        for a, d in [(0.0, 1e-3), (0.0037, 1e-4), (0.001, 1e-2)]:
+            tt = np.linspace(a, a + d, 4001)
+            Y = (m.Cm @ m.eta_at(eta0, b0, b1, tt)).real + m.Du @ (u0[:, None] + s[:, None] * tt[None, :])
+            line = Y[:, :1] + (Y[:, -1:] - Y[:, :1]) * ((tt - a) / d)[None, :]
+            err = np.abs(Y - line).max(axis=1)
+            ea = m.eta_at(eta0, b0, b1, a)[m.red, 0]
+            W = weights(m.lam[m.red], ea[:, None], b0[m.red], b1[m.red], np.array([a]), np.array([d]))
+            B = (np.abs(m.Cm_red) @ W)[:, 0]
+            assert np.all(err <= B * (1 + 1e-9) + 1e-13 * np.abs(Y).max(axis=1)), (key, a, d)
+
+
+def one_mode(lam, amp, const):
+    """Arguments of the kernels for g(tau) = const + Re(amp e^{lam tau}) as one reduced mode."""
+    lam_a = np.array([lam])
+    e0 = np.array([amp + 0j])
+    zero = np.zeros(1, dtype=complex)
+    sm = np.ones(1, dtype=complex)
+    su = np.array([0.0, 0.0, 0.0])
+    return lam_a, e0, zero, zero, sm, su, float(const), np.array([0.0, 0.0, 1.0]), np.zeros(3)
+
+
+def test_first_negative_finds_a_dip_between_two_positive_samples():
+    """A lightly damped 2 kHz mode over a constant dips below zero for a few microseconds
+    at one crest between two positive samples 1 ms apart."""
+    lam = -20.0 + 2j * np.pi * 2000.0
+    lam_a, e0, c0, c1, sm, su, so, u0, slope = one_mode(lam, 1.0, 0.985)
+
+    def g(t):
+        return so + (np.exp(lam * t) * e0[0]).real
+
+    ga, gb = g(0.0004), g(0.0014)
+    assert ga > 0 and gb > 0
+    found, lo, hi = first_negative(0.0004, 0.0014, ga, gb, lam_a, e0, c0, c1, sm, su, so,
+                                   np.abs(sm), u0, slope, 1e-13)
+    tt = np.linspace(0.0004, 0.0014, 200001)
+    first = tt[np.argmax(g(tt) < 0)]
+    assert g(tt).min() < 0 and np.mean(g(tt) < 0) < 0.01  # a short dip
+    assert found and g(lo) >= 0 > g(hi)
+    assert lo - 1e-8 <= first <= hi + 1e-8
+    # no dip: the same mode over a constant a hair above its amplitude there
+    so2 = 0.9855
+    assert (so2 + (np.exp(lam * tt)).real).min() > 0
+    found, _, _ = first_negative(0.0004, 0.0014, so2 - so + ga, so2 - so + gb, lam_a, e0, c0, c1, sm, su, so2,
+                                 np.abs(sm), u0, slope, 1e-13)
+    assert not found
+
+
+def test_peak_search_finds_the_crest_between_samples():
+    """The maximum of |Re(e^{lam t})| on a sub-interval holding one crest, to the tolerance."""
+    lam = -30.0 + 2j * np.pi * 1500.0
+    lam_a, e0, c0, c1, sm, su, so, u0, slope = one_mode(lam, 1.0, 0.0)
+    lo, hi = 0.0011, 0.0021
+    tt = np.linspace(lo, hi, 400001)
+    want = np.abs((np.exp(lam * tt)).real).max()
+    ends = max(abs(np.exp(lam * lo).real), abs(np.exp(lam * hi).real))
+    assert ends < 0.99 * want
+    best, t_best = peak_search(lo, hi, lam_a, e0, c0, c1, sm[None, :], np.zeros((1, 3)), np.zeros(1), u0, slope,
+                               0.0, -1.0, 1e-9, 0.0)
+    assert best == pytest.approx(want, rel=2e-9)
+    assert lo <= t_best <= hi
+
+
+def test_default_case_finds_every_event_of_the_fine_grid():
+    """rotor-rfbi-structure at the defaults: 199 events, as the 16x finer sub-grid and Newmark
+    found (the 1 ms sampling found 197), and its peaks within 0.05% of that fine grid, at the
+    default sub-grid and at a 5x coarser one."""
+    # the sampling code path before issue 12 at substeps 160 (160 and 640 agree to 1e-6)
+    fine = {"disk_acc": 3.734583314437892, "machine_floor_acc": 6.622493982806469,
+            "journal_0": 1.7169409506238494e-05, "slip_machine": 0.04772566311117801,
+            "drift_1": 0.0028469711803113663}
+    runs = [solve([], "rotor-rfbi-structure", substeps=n) for n in (10, 2)]
+    for r in runs:
+        assert r.status == "ok" and r.events == 199
+        for name, v in fine.items():
+            assert r.peaks[name][0] == pytest.approx(v, rel=5e-4), name
+    for name in fine:
+        assert runs[1].peaks[name][0] == pytest.approx(runs[0].peaks[name][0], rel=1e-8), name
+
+
+def check_sampling_independent(sets, configuration, substeps):
+    runs = [solve(sets, configuration, substeps=n) for n in substeps]
+    ref = runs[-1]
+    for r in runs[:-1]:
+        assert r.status == ref.status == "ok"
+        assert r.events == ref.events
+        assert {k: c.total for k, c in r.transitions.items()} == {k: c.total for k, c in ref.transitions.items()}
+        for name in GUARANTEED:
+            assert r.peaks[name][0] == pytest.approx(ref.peaks[name][0], rel=1e-7), name
+        for name in SLIPS:
+            assert abs(r.peaks[name][0] - ref.peaks[name][0]) <= 1e-9, name
+
+
+def test_worst_friction_run_does_not_depend_on_the_sampling_step():
+    """The friction study's worst-sampled run (its peak from bearing modes ringing after the
+    stick-slip events): 3, 10 and 40 points per input interval, the same events and peaks."""
+    sets = ["building.period=1.85", "isolators.machine.mu=0.05", "isolators.building.mu=0.05",
+            "excitation.duration=4"]
+    check_sampling_independent(sets, "rotor-rfbi-structure-rfbi", (3, 10, 40))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("period,mu", [(1.85, 0.05), (1.0, 0.01), (0.4, 0.1), (1.5, 0.05), (0.2, 0.2)])
+def test_friction_runs_do_not_depend_on_the_sampling_step(period, mu):
+    sets = [f"building.period={period}", f"isolators.machine.mu={mu}", f"isolators.building.mu={mu}"]
+    for configuration in ("rotor-rfbi-structure", "rotor-rfbi-structure-rfbi"):
+        check_sampling_independent(sets, configuration, (4, 10, 40))
