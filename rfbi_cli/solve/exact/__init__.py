@@ -10,12 +10,15 @@ the modal coordinates ``eta = V^-1 x`` obey, for ``u(tau) = u0 + s tau``,
 
 exact at any ``tau`` at the cost of a few vector operations. Every output, and every
 switching function (a sliding isolator's velocity; a sticking one's ``+-F - mu N``; the
-normal forces), is linear in ``eta`` and ``u``. They are sampled on a sub-grid of each
-input interval (``substeps`` points, or ``solver.dt``); a sign change is located by
-Brent's method on the closed form, the phase switches there (both one-sided limits of
-every output enter the peaks), and the integration restarts from the event. Peaks are
-the maxima over the sub-grid and the events, each refined at the end to the true
-extremum between its neighbouring samples (a root of the output's derivative).
+normal forces), is linear in ``eta`` and ``u``. They are evaluated on a sub-grid of each
+input interval (``substeps`` points, or ``solver.dt``) and bounded between its points
+(:mod:`.bounds`): a sub-interval whose bound could reach zero is searched for its first
+sign change (bisection with the bound, then Brent's method on the closed form), the
+phase switches there (both one-sided limits of every output enter the peaks), and the
+integration restarts from the event. A sub-interval whose bound could beat a reported
+peak is kept, and at the end searched with the bound to the true maximum (``tolerance``).
+So no event and no peak depends on the sub-grid, which only sets where the bounds are
+first checked.
 
 The per-phase work (eigen-decomposition, output maps, the sub-grid exponentials) is
 cached by phase and step length (and, through ``shared_phases``, across cases with the
@@ -30,7 +33,7 @@ test holds the two equal.
 The package: :mod:`.modal` (the phi functions, a phase's modal form), :mod:`.segment`
 (a segment's closed form, the full state), :mod:`.run` (the loop), :mod:`.compiled` (the
 compiled march), :mod:`.events` (location, the friction law's phase resolution),
-:mod:`.peaks` (brackets and their polish), :mod:`.energy` (the energy account).
+:mod:`.peaks` (candidates and their search), :mod:`.bounds` (the bound), :mod:`.energy` (the energy account).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """A segment of an exact run: one phase's closed form from an instant, and the full state.
 
-A :class:`Segment` is what the event location, the peaks' brackets, their polish and the
+A :class:`Segment` is what the event location, the peak candidates, their search and the
 energy account need of the stretch of an input interval spent in one phase: the phase's
 modal form, the start time, the modal state there, the modal inputs ``Bm u0`` and
 ``Bm s`` and the outputs' offset from the stuck slips.
@@ -44,7 +44,7 @@ class Segment:
     eta0, b0, b1, u0, slope : ndarray
         The full modal state at ``t0``, ``Bm u0``, ``Bm s``, the input at ``t0`` and its
         slope. A segment of the compiled loop builds them only when asked
-        (:meth:`closed`), as most of its brackets are replaced by a later sample first.
+        (:meth:`closed`), as most of its candidates are outgrown by a later peak first.
     """
 
     m: ModalPhase
