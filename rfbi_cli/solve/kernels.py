@@ -216,35 +216,10 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                 # beat a peak (the caller cuts its bracket at the event)
                 _state_at(best_hi, lam, e0, c0, c1, eta_hi)
                 uh = np.array([u0x + sx * best_hi, u0y + sy * best_hi, 1.0])
-                for q in range(n_ch + n_j):
-                    if q < n_ch:
-                        top = max(abs(yp[qrows[q]]), abs(_row_split(eta_hi, Cmr[qrows[q]], Cmi[qrows[q]], Du[qrows[q]],
-                                                                     off[qrows[q]], uh)))
-                        bnd = 0.0
-                        for i in range(m):
-                            bnd += absB[q, i] * w[i]
-                        ub = top + bnd
-                        if ub <= peak[qrows[q]]:
-                            continue
-                    else:
-                        qq = q - n_ch
-                        xh = _row_split(eta_hi, Cmr[jx[qq]], Cmi[jx[qq]], Du[jx[qq]], off[jx[qq]], uh)
-                        yh = _row_split(eta_hi, Cmr[jy[qq]], Cmi[jy[qq]], Du[jy[qq]], off[jy[qq]], uh)
-                        top = max(np.hypot(yp[jx[qq]], yp[jy[qq]]), np.hypot(xh, yh))
-                        bx = 0.0
-                        by = 0.0
-                        for i in range(m):
-                            bx += absB[n_ch + qq, i] * w[i]
-                            by += absB[n_ch + n_j + qq, i] * w[i]
-                        ub = top + np.hypot(bx, by)
-                        if ub <= jpeak[qq]:
-                            continue
-                    nc = ncand[0]
-                    cand_q[nc], cand_k[nc], cand_ts[nc] = q, k, ts
-                    cand_lo[nc], cand_hi[nc], cand_u[nc] = ta, best_hi, ub
-                    for i in range(m):
-                        cand_eta[nc, i] = complex(er[i], ei[i])
-                    ncand[0] = nc + 1
+                for o in range(n_out):
+                    y[o] = _row_split(eta_hi, Cmr[o], Cmi[o], Du[o], off[o], uh)
+                _candidates(k, ts, ta, best_hi, yp, y, w, wsum, qrows, jx, jy, absB, maxB, peak, jpeak, er, ei,
+                            cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, ncand)
                 _store(eta, er, ei)
                 return EVENT, k
             tt = ts + tau
@@ -259,41 +234,8 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                     jpeak[q] = rr
                     jtime[q] = tt
             # reported quantities: a candidate where the bound could beat the peak
-            for q in range(n_ch + n_j):
-                if q < n_ch:
-                    o = qrows[q]
-                    top = max(abs(yp[o]), abs(y[o]))
-                    if top + maxB[q] * wsum <= peak[o]:
-                        continue
-                    bnd = 0.0
-                    for i in range(m):
-                        bnd += absB[q, i] * w[i]
-                    ub = top + bnd
-                    if ub <= peak[o]:
-                        continue
-                else:
-                    qq = q - n_ch
-                    top = max(np.hypot(yp[jx[qq]], yp[jy[qq]]), np.hypot(y[jx[qq]], y[jy[qq]]))
-                    if top + (maxB[n_ch + qq] + maxB[n_ch + n_j + qq]) * wsum <= jpeak[qq]:
-                        continue
-                    bx = 0.0
-                    by = 0.0
-                    for i in range(m):
-                        bx += absB[n_ch + qq, i] * w[i]
-                        by += absB[n_ch + n_j + qq, i] * w[i]
-                    ub = top + np.hypot(bx, by)
-                    if ub <= jpeak[qq]:
-                        continue
-                nc = ncand[0]
-                cand_q[nc] = q
-                cand_k[nc] = k
-                cand_ts[nc] = ts
-                cand_lo[nc] = ta
-                cand_hi[nc] = tau
-                cand_u[nc] = ub
-                for i in range(m):
-                    cand_eta[nc, i] = complex(er[i], ei[i])
-                ncand[0] = nc + 1
+            _candidates(k, ts, ta, tau, yp, y, w, wsum, qrows, jx, jy, absB, maxB, peak, jpeak, er, ei,
+                        cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, ncand)
             for q in range(normal_idx.shape[0]):
                 if y[normal_idx[q]] < min_normal[q]:
                     min_normal[q] = y[normal_idx[q]]
@@ -318,6 +260,49 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                 return DIVERGED, k
     _store(eta, er, ei)
     return DONE, k1
+
+
+@njit(cache=True, nogil=True)
+def _candidates(k, ts, ta, tb, yp, y, w, wsum, qrows, jx, jy, absB, maxB, peak, jpeak, er, ei,
+                cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, ncand):  # pragma: no cover - compiled
+    """Record the sub-interval ``[ta, tb]`` of the segment of interval ``k`` starting at ``ts``
+    (outputs ``yp`` and ``y`` at its ends, the modes' weights ``w`` summing to ``wsum``, the
+    segment's start state ``er``, ``ei``) as a candidate of every reported quantity whose
+    bound could beat its peak: first against the cheap ``max |C| sum w``, then exactly."""
+    n_ch = qrows.shape[0]
+    n_j = jx.shape[0]
+    m = w.shape[0]
+    for q in range(n_ch + n_j):
+        if q < n_ch:
+            o = qrows[q]
+            top = max(abs(yp[o]), abs(y[o]))
+            if top + maxB[q] * wsum <= peak[o]:
+                continue
+            bnd = 0.0
+            for i in range(m):
+                bnd += absB[q, i] * w[i]
+            ub = top + bnd
+            if ub <= peak[o]:
+                continue
+        else:
+            qq = q - n_ch
+            top = max(np.hypot(yp[jx[qq]], yp[jy[qq]]), np.hypot(y[jx[qq]], y[jy[qq]]))
+            if top + (maxB[n_ch + qq] + maxB[n_ch + n_j + qq]) * wsum <= jpeak[qq]:
+                continue
+            bx = 0.0
+            by = 0.0
+            for i in range(m):
+                bx += absB[n_ch + qq, i] * w[i]
+                by += absB[n_ch + n_j + qq, i] * w[i]
+            ub = top + np.hypot(bx, by)
+            if ub <= jpeak[qq]:
+                continue
+        nc = ncand[0]
+        cand_q[nc], cand_k[nc], cand_ts[nc] = q, k, ts
+        cand_lo[nc], cand_hi[nc], cand_u[nc] = ta, tb, ub
+        for i in range(m):
+            cand_eta[nc, i] = complex(er[i], ei[i])
+        ncand[0] = nc + 1
 
 
 @njit(cache=True, nogil=True)
