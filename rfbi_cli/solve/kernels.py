@@ -51,7 +51,7 @@ FAST = {"reassoc", "contract"}
 @njit(cache=True, nogil=True, fastmath=FAST)
 def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm, Cmr, Cmi, Du, off, Ssel, Sm, Su,
             absS, maxS, eta, peak, ptime, qrows, absB, maxB, jx, jy, jpeak, jtime, normal_idx, min_normal,
-            lim_idx, lim_val, last_y, stop, xtol_rel, cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u,
+            lim_idx, lim_val, last_y, stop, xtol_rel, quiet, cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u,
             cand_eta, ncand):  # pragma: no cover - compiled
     """Advance from ``t0`` (in interval ``k0``) towards ``t[k1]``; returns ``(code, k)``.
 
@@ -68,6 +68,8 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
     sub-step). A switching function whose bound could reach zero is searched
     (:func:`first_negative`); the earliest negative one is an EVENT: ``stop`` holds the
     segment's start, the sample index, the switching row and the bracket ``[lo, hi]``
+    (``quiet``: the first sub-interval after an event that left the phases as they were,
+    a marginal case, is checked at its sample only)
     (segment times) of its first sign change; the samples before it are taken. A reported
     quantity (``qrows``: the refined channels, then the journals as x, y pairs in ``jx``,
     ``jy``) whose bound could beat its peak is a *candidate*: its quantity index, interval,
@@ -189,7 +191,7 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                     acc += Ssel[r, o] * y[o]
                 g[r] = acc
                 lo_g = min(gp[r], acc)
-                if lo_g > maxS[r] * wsum:
+                if lo_g > maxS[r] * wsum or (quiet and k == k0 and j == 0 and partial):
                     continue
                 bnd = 0.0
                 for i in range(m):
@@ -487,7 +489,8 @@ def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, x
     ``xtol``. Other pieces are halved, down to ``xtol``. A value counts as negative
     below ``-noise``, the rounding of the modal sum (64 ulps of the sum of its terms'
     magnitudes at the ends): a function that starts at zero at an event (a slip's
-    velocity) is not an event at once. Returns ``(found, lo, hi)``: ``g(lo) >= -noise >
+    velocity) is not an event at once; nor is a value within ``xtol`` of a segment's start
+    (an event's instant, where the phases were made consistent). Returns ``(found, lo, hi)``: ``g(lo) >= -noise >
     g(hi)``, everything before ``lo`` proven non-negative (up to dips narrower than
     ``xtol``), a single root in between.
     """
@@ -511,8 +514,9 @@ def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, x
         ga = 0.0  # the segment starts at an event: consistent there by construction
     if -noise <= ga < 0.0:
         ga = 0.0
-    if -noise <= gb < 0.0:
+    if -noise <= gb < 0.0 or (a == 0.0 and b <= xtol):
         gb = 0.0
+    at_start = a == 0.0
     du_slope = su[0] * slope[0] + su[1] * slope[1]
     _state_at(a, lam, e0, c0, c1, eta)
     n = 1
@@ -549,8 +553,8 @@ def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, x
             continue
         _state_at(mid, lam, e0, c0, c1, eta)
         fm = _row(mid, eta, sm, su, so, u0, slope)
-        if -noise <= fm < 0.0:
-            fm = 0.0
+        if -noise <= fm < 0.0 or (at_start and mid <= xtol):
+            fm = 0.0  # rounding, or the event instant itself (its phases were made consistent there)
         if fm < 0.0:  # the first sign change is in the left half
             st_a[n], st_b[n], st_ga[n], st_gb[n] = pa, mid, fa, fm
             n += 1
@@ -651,7 +655,7 @@ def warm_up() -> None:
             r2, r2, np.zeros((1, 3)), np.zeros(1), np.zeros((0, 1)), np.zeros((0, 1), dtype=np.complex128),
             np.zeros((0, 3)), np.zeros((0, 1)), np.zeros(0), c.copy(), np.zeros(1), np.zeros(1), i0,
             np.zeros((0, 1)), np.zeros(0), i0, i0, np.zeros(0), np.zeros(0), i0, np.zeros(0),
-            np.zeros((0, 2), dtype=np.int64), np.zeros(0), np.zeros(1), np.zeros(5), 1e-9,
+            np.zeros((0, 2), dtype=np.int64), np.zeros(0), np.zeros(1), np.zeros(5), 1e-9, False,
             np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int64), np.zeros(cap), np.zeros(cap), np.zeros(cap),
             np.zeros(cap), np.zeros((cap, 1), dtype=np.complex128), np.zeros(1, dtype=np.int64))
     switch_at(0.5, c + 1j, c, c, c, c, r3, 0.0, r3, r3)

@@ -120,6 +120,9 @@ class EventHandling:
         self.take(seg, np.array([tau_e]), Y_e)
         st = self.state_from(m, eta_e, t0 + tau_e, State(t0, self.z, self.z))
         new_key, st = self.resolve(key, st, u_e, self.switch_rows(key)[row])
+        # a marginal event that leaves the phases as they were: the next sub-interval is checked
+        # at its sample only (else the same rounding-level sign change is found again at once)
+        self.quiet = new_key == key
         self.events += 1
         self.enter(new_key, st)
         self.last_Y = self.offer_point(self.m, st, u_e)  # the right limit

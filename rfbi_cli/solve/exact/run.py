@@ -43,6 +43,7 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         #: the output rows of the bounds' |C| (:meth:`bound_maps`): refined channels, journal x, journal y
         self.quantity_rows = np.concatenate([self._qrows, self._jx, self._jy]).astype(np.int64)
         self.candidates: list[list] = [[] for _ in self.quantities]
+        self.quiet = False  # the first sub-interval after a marginal event: samples only
         self._normal_idx = np.array([self.idx[f"normal_{n}"] for n in self.iso_names], dtype=np.int64)
         self._force_normal_idx = [(self.idx[f"stick_force_{n}"], self.idx[f"normal_{n}"]) for n in self.iso_names]
         self._lim_idx = np.array([[ix, iy] for ix, iy, _ in self.limits], dtype=np.int64).reshape(-1, 2)
@@ -237,6 +238,9 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         B = self.bound_maps(seg.key)[2] @ W
         tau_a = subintervals(tau)[0]
         fails = np.minimum(G[:, :-1], G[:, 1:]) <= B
+        if self.quiet and seg.t0 != self.exc.t[np.searchsorted(self.exc.t, seg.t0)]:
+            fails[:, 0] = G[:, 1] < 0  # after a marginal event: the first sample only
+        self.quiet = False
         for j in np.nonzero(fails.any(axis=0))[0]:
             best = None
             for row in np.nonzero(fails[:, j])[0]:
