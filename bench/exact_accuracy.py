@@ -1,9 +1,10 @@
 """Section ``exact_accuracy``: the whole friction study against a converged reference.
 
 The reference is the same bounded solver with a much tighter tolerance (``solver.tolerance``
-1e-12 instead of 1e-9) on a 4x finer sub-grid (``solver.substeps`` 40): its event
-location and peak search are guaranteed between samples, so the sub-grid only decides
-where the bounds are checked, and the tolerance how far the searches go. Reported: the
+1e-12 instead of 1e-9) on a 16x finer sub-grid (``solver.substeps`` 160, where the sampled
+solver before the bounds had converged: 160 and 640 agreed to 1e-6): its event location and
+peak search are guaranteed between samples, so the sub-grid only decides where the bounds
+are checked, and the tolerance how far the searches go. Reported: the
 worst relative error of every guaranteed peak column (slips: absolute, in metres), the
 runs above 0.05% (1e-6 m for slips), and the runs whose event or transition counts differ.
 """
@@ -24,7 +25,7 @@ ABSOLUTE = ("peak_slip_machine_m", "peak_slip_building_m")
 COUNTS = ("events", "transitions_machine", "transitions_building")
 #: The targets of issue 12.
 REL_TARGET, ABS_TARGET = 5e-4, 1e-6
-REFERENCE_SET = {"solver.substeps": 40, "solver.tolerance": 1e-12}
+REFERENCE_SET = {"solver.substeps": 160, "solver.tolerance": 1e-12}
 
 
 def compare(test, ref) -> dict[str, Any]:
@@ -50,6 +51,10 @@ def compare(test, ref) -> dict[str, Any]:
     mismatch = np.zeros(len(a), dtype=bool)
     for c in COUNTS:
         mismatch |= (a[c] != b[c]).values & ok.values
+    out["over_target"] = [f"{a['case_id'][i]} {a['configuration'][i]}" for i in np.nonzero(over)[0][:20]]
+    out["mismatched"] = [f"{a['case_id'][i]} {a['configuration'][i]}: "
+                         + ", ".join(f"{c} {a[c][i]} vs {b[c][i]}" for c in COUNTS if a[c][i] != b[c][i])
+                         for i in np.nonzero(mismatch)[0][:20]]
     out["runs_over_target"] = int(over.sum())
     out["count_mismatches"] = int(mismatch.sum())
     out["status_mismatches"] = int((a["status"] != b["status"]).sum())
@@ -77,9 +82,27 @@ def section_exact_accuracy(ctx: Context) -> dict[str, Any]:
             sweep_study(study, tmp / name, jobs=2, progress=False)
             walls[name] = time.perf_counter() - t0
         out = compare(pd.read_parquet(tmp / "default"), pd.read_parquet(tmp / "reference"))
-        out.update({"what": "studies/friction.yaml (20 s) against the bounded solver at substeps 40, tolerance 1e-12",
+        out.update({"what": "studies/friction.yaml (20 s) against the bounded solver at substeps 160, tolerance 1e-12",
                     "reference": REFERENCE_SET, "targets": {"rel": REL_TARGET, "slip_abs_m": ABS_TARGET},
                     "wall_s": walls})
         return out
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def main() -> None:
+    """``python -m bench.exact_accuracy [--jobs N]``: the section alone, its summary printed."""
+    import json
+
+    ctx = Context(quick=False, repeats=1, peaks={})
+    out = section_exact_accuracy(ctx)
+    worst = max((out[c]["worst_rel"], c) for c in RELATIVE)
+    print(f"runs {out['runs']} (both ok {out['both_ok']}), status mismatches {out['status_mismatches']}")
+    print(f"worst relative peak error {worst[0]:.3g} ({worst[1]}); worst slip error "
+          f"{max(out[c]['worst_abs_m'] for c in ABSOLUTE):.3g} m")
+    print(f"runs over target (0.05%, 1e-6 m): {out['runs_over_target']}; event-count mismatches: {out['count_mismatches']}")
+    print(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()

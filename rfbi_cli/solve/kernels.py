@@ -51,7 +51,7 @@ FAST = {"reassoc", "contract"}
 @njit(cache=True, nogil=True, fastmath=FAST)
 def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm, Cmr, Cmi, Du, off, Ssel, Sm, Su,
             absS, maxS, eta, peak, ptime, qrows, absB, maxB, jx, jy, jpeak, jtime, normal_idx, min_normal,
-            lim_idx, lim_val, last_y, stop, xtol_rel, quiet, cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u,
+            lim_idx, lim_val, last_y, stop, xtol_rel, quiet, floor, cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u,
             cand_eta, ncand):  # pragma: no cover - compiled
     """Advance from ``t0`` (in interval ``k0``) towards ``t[k1]``; returns ``(code, k)``.
 
@@ -184,7 +184,7 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                     acc += cr_[i] * jr[i] - ci_[i] * ji[i]
                 y[o] = acc + off[o] + Du[o, 0] * ux + Du[o, 1] * uy + Du[o, 2]
             # switching functions: a sign change cannot hide where min(ends) exceeds the bound
-            best_row, best_lo, best_hi = -1, 0.0, 0.0
+            best_row, best_lo, best_hi, best_x = -1, 0.0, 0.0, -1.0
             for r in range(n_sw):
                 acc = 0.0
                 for o in range(n_out):
@@ -204,10 +204,21 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                         c0[i] = complex(b0r[i], b0i[i])
                         c1[i] = complex(b1r[i], b1i[i])
                     stored = True
+                uu, ss = np.array([u0x, u0y, 1.0]), np.array([sx, sy, 0.0])
                 found, flo, fhi = first_negative(ta, tau, gp[r], acc, lam, e0, c0, c1, Sm[r], Su[r], So[r], absS[r],
-                                                 np.array([u0x, u0y, 1.0]), np.array([sx, sy, 0.0]), xtol)
-                if found and (best_row < 0 or fhi < best_hi):
-                    best_row, best_lo, best_hi = r, flo, fhi
+                                                 uu, ss, xtol, floor[r])
+                if not found:
+                    continue
+                if best_row >= 0 and flo < best_hi and fhi > best_lo:
+                    # overlapping brackets: the earlier root decides, not the narrower bracket
+                    x_new = bracket_root(flo, fhi, xtol, lam, e0, c0, c1, Sm[r], Su[r], So[r], uu, ss)
+                    if best_x < 0.0:
+                        best_x = bracket_root(best_lo, best_hi, xtol, lam, e0, c0, c1, Sm[best_row], Su[best_row],
+                                              So[best_row], uu, ss)
+                    if x_new < best_x:
+                        best_row, best_lo, best_hi, best_x = r, flo, fhi, x_new
+                elif best_row < 0 or fhi <= best_lo:
+                    best_row, best_lo, best_hi, best_x = r, flo, fhi, -1.0
             if best_row >= 0:
                 stop[0] = ts
                 stop[1] = j
@@ -421,6 +432,19 @@ def brent_root(a, b, fa, fb, xtol, lam, e0, c0, c1, sm, su, so, u0, slope):  # p
 
 
 @njit(cache=True, nogil=True)
+def bracket_root(lo, hi, xtol, lam, e0, c0, c1, sm, su, so, u0, slope):  # pragma: no cover - compiled
+    """The root in a bracket of :func:`first_negative` (``lo`` itself where the function is
+    not positive there), to compare the brackets of two switching functions that overlap."""
+    fa = switch_at(lo, lam, e0, c0, c1, sm, su, so, u0, slope)
+    if fa <= 0.0:
+        return lo
+    fb = switch_at(hi, lam, e0, c0, c1, sm, su, so, u0, slope)
+    if fb >= 0.0:
+        return hi
+    return brent_root(lo, hi, fa, fb, xtol, lam, e0, c0, c1, sm, su, so, u0, slope)
+
+
+@njit(cache=True, nogil=True)
 def sample(tau, lam, e0, c0, c1, Cm, Du, off, u0, slope):  # pragma: no cover - compiled
     """Outputs (channels x len(tau)) and the reduced modal states at the times ``tau``."""
     m = lam.shape[0]
@@ -478,7 +502,7 @@ def _curvatures(a, eta, lam, c0, c1, d2):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, xtol):  # pragma: no cover
+def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, xtol, floor):  # pragma: no cover
     """The first sign change of a switching function in ``[a, b]`` of a segment, rigorously.
 
     Depth-first, left piece first. A piece ``[p, p + d]`` holds no negative value when
@@ -488,7 +512,9 @@ def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, x
     ``g`` is provably monotone on it (``g'(p) + M d < 0``: one root) or narrower than
     ``xtol``. Other pieces are halved, down to ``xtol``. A value counts as negative
     below ``-noise``, the rounding of the modal sum (64 ulps of the sum of its terms'
-    magnitudes at the ends): a function that starts at zero at an event (a slip's
+    magnitudes at the ends, plus ``floor``: the phase's representation error, what the
+    modal state at the phase's entry makes of a value the direct state gives exactly,
+    the conditioning of the modes): a function that starts at zero at an event (a slip's
     velocity) is not an event at once; nor is a value within ``xtol`` of a segment's start
     (an event's instant, where the phases were made consistent). Returns ``(found, lo, hi)``: ``g(lo) >= -noise >
     g(hi)``, everything before ``lo`` proven non-negative (up to dips narrower than
@@ -509,7 +535,7 @@ def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, x
         _state_at(x, lam, e0, c0, c1, eta)
         for i in range(m):
             scale += abs(sm[i]) * abs(eta[i])
-    noise = 64.0 * 2.2e-16 * scale
+    noise = 64.0 * 2.2e-16 * scale + floor
     if a == 0.0 and ga < 0.0:
         ga = 0.0  # the segment starts at an event: consistent there by construction
     if -noise <= ga < 0.0:
@@ -655,11 +681,11 @@ def warm_up() -> None:
             r2, r2, np.zeros((1, 3)), np.zeros(1), np.zeros((0, 1)), np.zeros((0, 1), dtype=np.complex128),
             np.zeros((0, 3)), np.zeros((0, 1)), np.zeros(0), c.copy(), np.zeros(1), np.zeros(1), i0,
             np.zeros((0, 1)), np.zeros(0), i0, i0, np.zeros(0), np.zeros(0), i0, np.zeros(0),
-            np.zeros((0, 2), dtype=np.int64), np.zeros(0), np.zeros(1), np.zeros(5), 1e-9, False,
+            np.zeros((0, 2), dtype=np.int64), np.zeros(0), np.zeros(1), np.zeros(5), 1e-9, False, np.zeros(0),
             np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int64), np.zeros(cap), np.zeros(cap), np.zeros(cap),
             np.zeros(cap), np.zeros((cap, 1), dtype=np.complex128), np.zeros(1, dtype=np.int64))
     switch_at(0.5, c + 1j, c, c, c, c, r3, 0.0, r3, r3)
     brent_root(0.0, 1.0, -1.0, 1.0, 1e-9, c + 1j, c, c, c, c, r3, 0.0, r3, r3)
     sample(np.array([0.5]), c + 1j, c, c, c, z2, np.zeros((1, 3)), np.zeros(1), r3, r3)
-    first_negative(0.0, 1.0, 1.0, 1.0, c - 1.0, c, c, c, c, r3, 0.0, f1, r3, r3, 1e-9)
+    first_negative(0.0, 1.0, 1.0, 1.0, c - 1.0, c, c, c, c, r3, 0.0, f1, r3, r3, 1e-9, 0.0)
     peak_search(0.0, 1.0, c - 1.0, c, c, c, z2, np.zeros((1, 3)), f1, r3, r3, 0.0, -1.0, 1e-9, 1e-12)

@@ -8,7 +8,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from rfbi_cli.case.build import build_parts, speed_rad_s
+from rfbi_cli.case.build import build_parts
+from rfbi_cli.units import rpm_to_rad_s as speed_rad_s
 from rfbi_cli.case.excitation import make_excitation
 from rfbi_cli.case.simulate import solver_options
 from rfbi_cli.config import load_config
@@ -73,7 +74,7 @@ def test_first_negative_finds_a_dip_between_two_positive_samples():
     ga, gb = g(0.0004), g(0.0014)
     assert ga > 0 and gb > 0
     found, lo, hi = first_negative(0.0004, 0.0014, ga, gb, lam_a, e0, c0, c1, sm, su, so,
-                                   np.abs(sm), u0, slope, 1e-13)
+                                   np.abs(sm), u0, slope, 1e-13, 0.0)
     tt = np.linspace(0.0004, 0.0014, 200001)
     first = tt[np.argmax(g(tt) < 0)]
     assert g(tt).min() < 0 and np.mean(g(tt) < 0) < 0.01  # a short dip
@@ -83,7 +84,7 @@ def test_first_negative_finds_a_dip_between_two_positive_samples():
     so2 = 0.9855
     assert (so2 + (np.exp(lam * tt)).real).min() > 0
     found, _, _ = first_negative(0.0004, 0.0014, so2 - so + ga, so2 - so + gb, lam_a, e0, c0, c1, sm, su, so2,
-                                 np.abs(sm), u0, slope, 1e-13)
+                                 np.abs(sm), u0, slope, 1e-13, 0.0)
     assert not found
 
 

@@ -51,7 +51,7 @@ class CompiledMarch:
                            m.Cm_red_re, m.Cm_red_im, m.Du, self.off, self.ssel(self.key), Sm, Su, absS, maxS,
                            eta, self.tracker.peak, self.tracker.time, self._qrows, absB, maxB, self._jx, self._jy,
                            self.tracker.journal_peak, self.tracker.journal_time, self._normal_idx, mins,
-                           self._lim_idx, self._lim_val, last, stop, self.opts.tolerance, self.quiet, *cand)
+                           self._lim_idx, self._lim_val, last, stop, self.opts.tolerance, self.quiet, self.floor, *cand)
         self.quiet = False
         done = kr + 1 if code == DIVERGED else kr
         self.steps += done - k

@@ -87,7 +87,7 @@ class EventHandling:
         _, (lam, e0, c0, c1, sm, su, so, u0, slope) = self.switching_function(seg, row)
         absS = self.bound_maps(seg.key)[2][row]
         return first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, absS, u0, slope,
-                              max(self.opts.tolerance * span, 1e-15))
+                              max(self.opts.tolerance * span, 1e-15), float(self.floor[row]))
 
     def bound_maps(self, key: tuple[int, ...]) -> tuple:
         """The bounds' maps of a phase (cached): the switching functions on the reduced modes
@@ -124,7 +124,7 @@ class EventHandling:
         # at its sample only (else the same rounding-level sign change is found again at once)
         self.quiet = new_key == key
         self.events += 1
-        self.enter(new_key, st)
+        self.enter(new_key, st, u_e)
         self.last_Y = self.offer_point(self.m, st, u_e)  # the right limit
 
     def resolve(self, key: tuple[int, ...], st: State, u: np.ndarray,

@@ -17,6 +17,10 @@ from .modal import ModalPhase, interval_inputs, phi_functions, segment_taus
 from .peaks import PeakCapture
 from .segment import DIVERGED, DONE, EVENT, Segment, State
 
+#: The representation error's safety factor (:meth:`ExactRun.enter`): the error of the modal
+#: state evolves with the modes over a phase; it is rounding, so a small factor covers it.
+FLOOR_SAFETY = 4.0
+
 
 class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
     """One integration: the loop over input intervals and events.
@@ -44,6 +48,7 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         self.quantity_rows = np.concatenate([self._qrows, self._jx, self._jy]).astype(np.int64)
         self.candidates: list[list] = [[] for _ in self.quantities]
         self.quiet = False  # the first sub-interval after a marginal event: samples only
+        self.floor = np.zeros(0)  # the current phase's representation error per switching function
         self._normal_idx = np.array([self.idx[f"normal_{n}"] for n in self.iso_names], dtype=np.int64)
         self._force_normal_idx = [(self.idx[f"stick_force_{n}"], self.idx[f"normal_{n}"]) for n in self.iso_names]
         self._lim_idx = np.array([[ix, iy] for ix, iy, _ in self.limits], dtype=np.int64).reshape(-1, 2)
@@ -90,14 +95,27 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
             self._direct[key] = (ph.free, *ph.output_maps(self.sys), stuck)
         return self._direct[key]
 
-    def enter(self, key: tuple[int, ...], st: State) -> None:
-        """Make ``key`` the current phase, starting from the full state ``st``."""
+    def enter(self, key: tuple[int, ...], st: State, u: np.ndarray) -> None:
+        """Make ``key`` the current phase, starting from the full state ``st`` (inputs ``u``).
+
+        Also the phase's representation error (:attr:`floor`): per switching function,
+        :data:`FLOOR_SAFETY` times what the modal state makes of its value at entry
+        against the direct state (the round trip through the eigenvectors, their
+        conditioning). A value within it of zero is rounding, not a sign change: a slip
+        that starts at the friction limit has, in its modes, a velocity of that size
+        (slightly negative as often as not) before it grows."""
         self.key = key
-        self.m = self.mp(key)
-        self.eta = self.eta_of(self.m, st)
+        self.m = m = self.mp(key)
+        self.eta = self.eta_of(m, st)
         self.z = st.z.copy()  # keeps the stuck slips (and the locked zeros)
-        self.off = self.offset(self.m, st)
+        self.off = self.offset(m, st)
         self.t = st.t
+        S = self.ssel(key)
+        if len(S):
+            y_modal = m.outputs(self.eta[:, None], u[:, None], self.off)[:, 0]
+            self.floor = FLOOR_SAFETY * np.abs(S @ (y_modal - self.outputs_now(key, st, u)))
+        else:
+            self.floor = np.zeros(0)
 
     def current_state(self) -> State:
         return self.state_from(self.m, self.eta, self.t, State(self.t, self.z, self.z))
@@ -110,7 +128,7 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         key = self.initial_phases()
         u_start = exc.input_at(exc.t[0])
         key, st = self.resolve(key, st, u_start, None)
-        self.enter(key, st)
+        self.enter(key, st, u_start)
         self.last_Y = self.offer_point(self.m, st, u_start)
 
     def _march(self) -> None:
@@ -242,12 +260,32 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
             fails[:, 0] = G[:, 1] < 0  # after a marginal event: the first sample only
         self.quiet = False
         for j in np.nonzero(fails.any(axis=0))[0]:
-            best = None
+            found_here = []
             for row in np.nonzero(fails[:, j])[0]:
                 found, lo, hi = self.first_sign_change(seg, int(row), float(tau_a[j]), float(tau[j]),
                                                        float(G[row, j]), float(G[row, j + 1]), span)
-                if found and (best is None or hi < best[3]):
-                    best = (int(j), int(row), lo, hi)
-            if best is not None:
-                return best
+                if found:
+                    found_here.append((int(j), int(row), lo, hi))
+            if found_here:
+                return self.earliest(seg, found_here, span)
+        return None
+
+    def earliest(self, seg: Segment, found: list[tuple[int, int, float, float]], span: float) -> tuple:
+        """Of the first sign changes of several switching functions in one sub-interval, the
+        earliest: by their brackets where these are disjoint, by their roots where they overlap
+        (:func:`~rfbi_cli.solve.kernels.bracket_root`; as the compiled loop does)."""
+        from ..kernels import bracket_root
+
+        best, best_x = found[0], None
+        xtol = max(self.opts.tolerance * span, 1e-15)
+        for cand in found[1:]:
+            if cand[2] < best[3] and cand[3] > best[2]:
+                x_new = bracket_root(cand[2], cand[3], xtol, *self.switching_function(seg, cand[1])[1])
+                if best_x is None:
+                    best_x = bracket_root(best[2], best[3], xtol, *self.switching_function(seg, best[1])[1])
+                if x_new < best_x:
+                    best, best_x = cand, x_new
+            elif cand[3] <= best[2]:
+                best, best_x = cand, None
+        return best
         return None
