@@ -20,7 +20,7 @@ from typing import Any
 from .context import ROOT, Context, log
 
 #: The peaks the solver guarantees between samples (relative error), and the slips (absolute, m).
-RELATIVE = ("peak_disk_acc", "peak_floor_acc", "peak_drift_m", "peak_journal_ratio")
+RELATIVE = ("peak_disk_acc_m_s2", "peak_floor_acc_m_s2", "peak_drift_m", "peak_journal_ratio")
 ABSOLUTE = ("peak_slip_machine_m", "peak_slip_building_m")
 COUNTS = ("events", "transitions_machine", "transitions_building")
 #: The targets of issue 12.
@@ -61,14 +61,17 @@ def compare(test, ref) -> dict[str, Any]:
     return out
 
 
-def section_exact_accuracy(ctx: Context) -> dict[str, Any]:
-    """studies/friction.yaml (20 s, 624 runs) with the default solver and with the reference."""
-    import pandas as pd
+def section_exact_accuracy(ctx: Context, keep: Path | None = None, only: tuple[str, ...] = ("default", "reference")) -> dict[str, Any]:
+    """studies/friction.yaml (20 s, 624 runs) with the default solver and with the reference.
 
+    ``keep``: the two results directories there, kept (and only the sweeps in ``only``
+    recomputed, from scratch; the others compared as they are)."""
     from rfbi_cli.study.spec import load_study
+    from rfbi_cli.study.store import ResultStore
     from rfbi_cli.study.sweep import sweep_study
 
-    tmp = Path(tempfile.mkdtemp(prefix="rfbi-bench-exact-accuracy-"))
+    tmp = keep or Path(tempfile.mkdtemp(prefix="rfbi-bench-exact-accuracy-"))
+    tmp.mkdir(parents=True, exist_ok=True)
     try:
         src = (ROOT / "studies" / "friction.yaml").read_text()
         ref_file = tmp / "reference.yaml"
@@ -76,26 +79,36 @@ def section_exact_accuracy(ctx: Context) -> dict[str, Any]:
                                         + "sweep:\n", 1))
         walls = {}
         for name, path in (("default", ROOT / "studies" / "friction.yaml"), ("reference", ref_file)):
+            if name not in only:
+                continue
             study = load_study(path)
             log(f"exact_accuracy: {name}, {len(study.cases)} cases, --jobs 2")
             t0 = time.perf_counter()
-            sweep_study(study, tmp / name, jobs=2, progress=False)
+            sweep_study(study, tmp / name, jobs=2, progress=False, force=True)
             walls[name] = time.perf_counter() - t0
-        out = compare(pd.read_parquet(tmp / "default"), pd.read_parquet(tmp / "reference"))
+        out = compare(ResultStore(tmp / "default").read(), ResultStore(tmp / "reference").read())
         out.update({"what": "studies/friction.yaml (20 s) against the bounded solver at substeps 160, tolerance 1e-12",
                     "reference": REFERENCE_SET, "targets": {"rel": REL_TARGET, "slip_abs_m": ABS_TARGET},
                     "wall_s": walls})
         return out
     finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+        if keep is None:
+            shutil.rmtree(tmp, ignore_errors=True)
 
 
 def main() -> None:
-    """``python -m bench.exact_accuracy [--jobs N]``: the section alone, its summary printed."""
+    """``python -m bench.exact_accuracy [--keep DIR] [--only default|reference ...]``: the
+    section alone, its summary printed."""
+    import argparse
     import json
 
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--keep", type=Path, help="keep the two results directories here")
+    ap.add_argument("--only", nargs="*", default=["default", "reference"], choices=["default", "reference"],
+                    help="recompute only these sweeps (the others are compared as kept)")
+    args = ap.parse_args()
     ctx = Context(quick=False, repeats=1, peaks={})
-    out = section_exact_accuracy(ctx)
+    out = section_exact_accuracy(ctx, args.keep, tuple(args.only))
     worst = max((out[c]["worst_rel"], c) for c in RELATIVE)
     print(f"runs {out['runs']} (both ok {out['both_ok']}), status mismatches {out['status_mismatches']}")
     print(f"worst relative peak error {worst[0]:.3g} ({worst[1]}); worst slip error "

@@ -60,7 +60,8 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
     per sub-grid point) or, for the first, its rest after ``t0`` (an event's time;
     factors computed here from ``lam``). ``eta`` (reduced modal state) is updated in
     place: at the start of the segment of interval ``k`` for EVENT and IRREGULAR, at
-    ``t[k + 1]`` for DIVERGED, at ``t[k]`` for DONE (``k1``, or earlier when the
+    the start of the segment of interval ``k`` for DIVERGED too (its first sample beyond
+    the limits kept out of the peaks), at ``t[k]`` for DONE (``k1``, or earlier when the
     candidate buffer is nearly full).
 
     Every sub-interval between two samples is checked with the bound of
@@ -183,6 +184,18 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                 for i in range(m):
                     acc += cr_[i] * jr[i] - ci_[i] * ji[i]
                 y[o] = acc + off[o] + Du[o, 0] * ux + Du[o, 1] * uy + Du[o, 2]
+            # beyond a journal's limit, or not finite: diverged, this sample kept out of the peaks
+            beyond = False
+            for q in range(lim_idx.shape[0]):
+                if not (abs(y[lim_idx[q, 0]]) <= lim_val[q] and abs(y[lim_idx[q, 1]]) <= lim_val[q]):
+                    beyond = True
+            for o in range(n_out):
+                if not np.isfinite(y[o]):
+                    beyond = True
+            if beyond:
+                stop[0] = ts
+                _store(eta, er, ei)
+                return DIVERGED, k
             # switching functions: a sign change cannot hide where min(ends) exceeds the bound
             best_row, best_lo, best_hi, best_x = -1, 0.0, 0.0, -1.0
             for r in range(n_sw):
@@ -263,14 +276,6 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
             ei[i] = ji[i]
         for o in range(n_out):
             last_y[o] = y[o]
-        for q in range(lim_idx.shape[0]):
-            if not (abs(y[lim_idx[q, 0]]) <= lim_val[q] and abs(y[lim_idx[q, 1]]) <= lim_val[q]):
-                _store(eta, er, ei)
-                return DIVERGED, k
-        for o in range(n_out):
-            if not np.isfinite(y[o]):
-                _store(eta, er, ei)
-                return DIVERGED, k
     _store(eta, er, ei)
     return DONE, k1
 

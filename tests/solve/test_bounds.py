@@ -11,7 +11,7 @@ import pytest
 from rfbi_cli.case.build import build_parts
 from rfbi_cli.units import rpm_to_rad_s as speed_rad_s
 from rfbi_cli.case.excitation import make_excitation
-from rfbi_cli.case.simulate import solver_options
+from rfbi_cli.case.simulate import coupled_system, solver_options
 from rfbi_cli.config import load_config
 from rfbi_cli.model.system import assemble
 from rfbi_cli.solve.exact import Exact
@@ -25,8 +25,9 @@ SLIPS = ("slip_machine", "slip_building")
 
 
 def solve(sets, configuration, **opts):
+    """One run the way ``rfbi run`` makes it (the reduced rotor basis unless ``solver.rotor_modes=full``)."""
     cfg = load_config(sets=sets)
-    system = assemble(build_parts(cfg), configuration, speed_rad_s(cfg.machine.speed_rpm))
+    system = coupled_system(build_parts(cfg), configuration, speed_rad_s(cfg.machine.speed_rpm), cfg.solver.rotor_modes)
     return Exact(replace(solver_options(cfg), **opts)).solve(system, make_excitation(cfg, None))
 
 
@@ -147,3 +148,28 @@ def test_friction_runs_do_not_depend_on_the_sampling_step(period, mu):
     sets = [f"building.period={period}", f"isolators.machine.mu={mu}", f"isolators.building.mu={mu}"]
     for configuration in ("rotor-rfbi-structure", "rotor-rfbi-structure-rfbi"):
         check_sampling_independent(sets, configuration, (4, 10, 40))
+
+
+def test_a_slip_starting_at_the_friction_limit_does_not_chatter():
+    """The flexible shaft (EI/100) on the full rotor model, T_s 0.15 s, mu 0.20: its
+    eigenvectors are ill-conditioned enough that a slip entered at the friction limit has,
+    in its modes, a velocity of -1e-13 m/s. Counted as a sign change it ended the slip at
+    once, the next instant slipped again, and the run failed as chattering at 5.506 s.
+    Within the phase's representation error it is rounding: the run goes on, and every
+    event changes a phase (events = transitions)."""
+    sets = ["solver.rotor_modes=full", "machine.shaft.ei_scale=0.01", "building.period=0.15",
+            "isolators.machine.mu=0.2", "isolators.building.mu=0.2", "excitation.duration=6"]
+    r = solve(sets, "rotor-rfbi-structure")
+    assert r.status == "ok", r.message
+    assert r.events == sum(c.total for c in r.transitions.values())
+    assert r.t_end == pytest.approx(6.0)
+
+
+def test_of_two_overlapping_brackets_the_earlier_root_is_the_event():
+    """T_s 0.4 s, mu 0.1, both isolators: in one 2.5 ms sub-interval (substeps 4) the
+    building's stick limit is crossed at 1.80911 s and the machine's at 1.80930 s. Their
+    brackets overlap; choosing the narrower one took the machine's event first and lost the
+    building's (148 events against 149 at substeps 40). The earlier root decides."""
+    sets = ["solver.rotor_modes=full", "building.period=0.4", "isolators.machine.mu=0.1",
+            "isolators.building.mu=0.1", "excitation.duration=2.2"]
+    check_sampling_independent(sets, "rotor-rfbi-structure-rfbi", (4, 40))

@@ -44,10 +44,10 @@ def test_a_run_far_off_range_diverges_with_the_peaks_before_it(method, opts, rpm
             assert value <= limit, (name, value)
 
 
-@pytest.mark.xfail(strict=True, reason="the compiled kernel (solve/kernels.py) folds the sample that crosses the "
-                   "journal limit into the peaks before it tests the limit: to be fixed with the exact package")
-def test_the_compiled_exact_run_reports_peaks_before_the_divergence():
-    res, system = _solve(Exact, 100.0)
+@pytest.mark.parametrize("rpm", [1.0, 100.0])
+def test_the_compiled_exact_run_reports_peaks_before_the_divergence(rpm):
+    """The compiled loop tests the limits at every sample before it takes it into the peaks."""
+    res, system = _solve(Exact, rpm)
     assert res.status == "diverged"
     limit = 100 * max(b.clearance for b in system.parts.rotor.bearings if b.clearance)
     assert all(v <= np.sqrt(2) * limit for n, (v, _) in res.peaks.items() if n.startswith("journal_"))

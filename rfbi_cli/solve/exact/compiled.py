@@ -53,7 +53,7 @@ class CompiledMarch:
                            self.tracker.journal_peak, self.tracker.journal_time, self._normal_idx, mins,
                            self._lim_idx, self._lim_val, last, stop, self.opts.tolerance, self.quiet, self.floor, *cand)
         self.quiet = False
-        done = kr + 1 if code == DIVERGED else kr
+        done = kr
         self.steps += done - k
         for name, v in zip(self.iso_names, mins):
             self.min_normal[name] = float(v)
@@ -62,9 +62,9 @@ class CompiledMarch:
         if code == EVENT:  # the event first: it cuts the candidates' brackets that reach past it
             seg_e, row, tau_e = self.locate_in_segment(kr, h, n_sub, stop, eta_full)
         self.collect(cand, m, h, exc, tau_e, kr, float(stop[0]))
-        if done > k or (code == EVENT and float(stop[0]) != t0):
+        if done > k or (code in (EVENT, DIVERGED) and float(stop[0]) != t0):
             self.eta = eta_full
-            self.t = float(t[done]) if code != EVENT else float(stop[0])
+            self.t = float(t[done]) if code not in (EVENT, DIVERGED) else float(stop[0])
             self.last_Y = last
         if code == EVENT:
             self.steps += 1

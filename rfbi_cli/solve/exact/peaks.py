@@ -41,8 +41,16 @@ class PeakCapture:
         could beat the peak, their brackets ending at ``cut`` if given (an event)."""
         if len(tau) == 0 or not self.quantities:
             return
-        Bq = self.bound_maps(seg.key)[4] @ W
         Yall = np.column_stack([y_start, Y])
+        good = np.isfinite(Yall).all(axis=0)
+        for ix, iy, lim in self.limits:
+            good &= (np.abs(Yall[ix]) <= lim) & (np.abs(Yall[iy]) <= lim)
+        n_ok = len(good) if good.all() else int(np.argmin(good))
+        if n_ok < len(good):  # a divergence: only the sub-intervals before its first sample
+            if n_ok <= 1:
+                return
+            tau_a, tau, Y, W, Yall = tau_a[:n_ok - 1], tau[:n_ok - 1], Y[:, :n_ok - 1], W[:, :n_ok - 1], Yall[:, :n_ok]
+        Bq = self.bound_maps(seg.key)[4] @ W
         n_ch, n_j = len(self._qrows), len(self._jx)
         for q, rows in enumerate(self.quantities):
             if len(rows) == 1:
