@@ -9,7 +9,7 @@ from rfbi_cli.case.build import build_parts
 from rfbi_cli.units import rpm_to_rad_s
 from rfbi_cli.case.excitation import make_excitation
 from rfbi_cli.config import load_config
-from rfbi_cli.model.system import assemble
+from rfbi_cli.case.simulate import coupled_system
 from rfbi_cli.solve import METHODS, SolverOptions
 
 FULL = "rotor-rfbi-structure-rfbi"
@@ -59,9 +59,11 @@ class Case:
 
 
 def solve_fresh(case_data, configuration: str, method: str, options: SolverOptions):
-    """Assemble a new coupled system and solve it: what one run of a sweep costs."""
+    """Assemble a new coupled system and solve it: what one run of a sweep costs. The system
+    is the one ``rfbi run`` integrates: the reduced rotor basis of ``solver.rotor_modes``
+    (the default 24 modes; ``full`` through the case's sets), built afresh, not cached."""
     cfg, exc, parts, omega = case_data
-    system = assemble(parts, configuration, omega)
+    system = coupled_system(parts, configuration, omega, cfg.solver.rotor_modes)
     return METHODS[method](options).solve(system, exc)
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from rfbi_cli.model.system import assemble
+from rfbi_cli.case.simulate import coupled_system
 from rfbi_cli.solve import METHODS, SolverOptions
 from rfbi_cli.threads import one_blas_thread
 
@@ -27,11 +27,12 @@ def section_cases(ctx: Context) -> dict[str, Any]:
                                    ctx.repeats)
                 row[method] = {"fresh_s": stats, **result_info(res)}
             # the same system solved again: the per-phase set-up is cached on it
-            system = assemble(data[2], case.configuration, data[3])
+            system = coupled_system(data[2], case.configuration, data[3], data[0].solver.rotor_modes)
             integ = METHODS["exact"](SolverOptions())
             stats, _ = timed(lambda: integ.solve(system, data[1]), ctx.repeats)
             row["exact"]["reused_s"] = stats
-            t_assemble, _ = timed(lambda: assemble(data[2], case.configuration, data[3]), ctx.repeats)
+            t_assemble, _ = timed(lambda: coupled_system(data[2], case.configuration, data[3], data[0].solver.rotor_modes),
+                                  ctx.repeats)
             row["assemble_s"] = t_assemble
             e, n = row["exact"]["fresh_s"]["median"], row["newmark"]["fresh_s"]["median"]
             row["ratio_newmark_over_exact"] = n / e
@@ -39,6 +40,7 @@ def section_cases(ctx: Context) -> dict[str, Any]:
             log(f"cases: {case.name}: exact {e * 1e3:.1f} ms, newmark {n * 1e3:.1f} ms, ratio {n / e:.1f}")
             out.append(row)
             ctx.peaks[case.name] = {"exact": row["exact"]["peaks"], "newmark": row["newmark"]["peaks"]}
-    return {"what": "median wall time of one case, assemble + solve (fresh system each repeat); "
+    return {"what": "median wall time of one case, assemble (the default reduced rotor basis, built afresh) + solve "
+                    "(fresh system each repeat); "
                     "exact.reused_s: the same system solved again",
             "cases": out}

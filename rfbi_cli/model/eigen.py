@@ -23,7 +23,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .. import __version__
 from ..units import rpm_to_hz, rpm_to_rad_s
@@ -319,6 +318,8 @@ def refine_root(f: Callable[[float], float], a: float, b: float, fa: float, fb: 
     >>> round(refine_root(lambda x: x * x - 2.0, 1.0, 2.0, -1.0, 2.0, 1e-6), 6)
     1.414214
     """
+    from scipy.optimize import brentq  # lazily: 0.2-0.4 s of every ``rfbi run`` otherwise
+
     guess = a + (b - a) * fa / (fa - fb)
     if not a < guess < b:
         return brentq(f, a, b, xtol=xtol)
