@@ -6,7 +6,10 @@ configurations, 3 s of El Centro) and the default ``rfbi run`` at 3 s. They were
 before the architecture work of issue 11 and held bit for bit through it; they were
 regenerated once, on purpose, when the reduced rotor basis became the default (peaks moved
 by at most 2.7e-6 relative, no event count changed), the acceleration columns took their
-unit into their names and four stability and contact columns were added. Every value must
+unit into their names and four stability and contact columns were added; and once more when
+the exact solver's bounds between samples replaced its sampling (issue 12: two short slips of
+`rotor-rfbi-structure` found, 15 -> 17 events; the journal ratio up to 1.2e-3 relative, every
+other peak within 1e-9) and the per-disk and per-bearing columns were added. Every value must
 come back bit-identical: the table's
 columns, their order and dtypes, every float to the last bit, and the text ``rfbi run``
 prints. Only wall times (and the package version) may differ.
