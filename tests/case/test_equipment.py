@@ -45,7 +45,8 @@ def test_every_disk_has_its_peak_and_a_lighter_disk_is_not_the_heaviest(tmp_path
 def test_bearing_force_is_k_times_the_journal_displacement(tmp_path):
     """Linear bearings without damping, kxx != kyy, a stiffness scale: the force is
     scale * K x of the journal, computed here from the history of its displacement."""
-    sets = ["excitation.duration=3.0", "excitation.taper=0.5", "machine.bearing_stiffness_scale=0.5"]
+    sets = ["excitation.duration=3.0", "excitation.taper=0.5", "machine.bearing_stiffness_scale=0.5",
+            "solver.substeps=80"]  # a dense history: the peaks, located between samples, sit just above it
     for k in (0, 1):
         sets += [f"machine.bearings.{k}.cxx=0.0", f"machine.bearings.{k}.cyy=0.0",
                  f"machine.bearings.{k}.kxx={2.0e8 + k * 1e8}", f"machine.bearings.{k}.kyy={1.0e8}"]
@@ -55,9 +56,12 @@ def test_bearing_force_is_k_times_the_journal_displacement(tmp_path):
         for k in (0, 1):
             kxx, kyy = 0.5 * (2.0e8 + k * 1e8), 0.5 * 1.0e8
             force = np.hypot(kxx * h[f"journal_{k}_x"], kyy * h[f"journal_{k}_y"])
-            assert case.row[f"peak_bearing{k + 1}_force_n"] == pytest.approx(force.max(), rel=1e-9)
-            assert case.row[f"peak_bearing{k + 1}_journal_m"] == pytest.approx(
-                np.hypot(h[f"journal_{k}_x"], h[f"journal_{k}_y"]).max(), rel=1e-9)
+            # the solver's peak is located between the history's samples (the bounds of issue 12):
+            # never below the sampled maximum, and close above it at 80 samples per interval
+            peak, sampled = case.row[f"peak_bearing{k + 1}_force_n"], force.max()
+            assert sampled * (1 - 1e-12) <= peak <= sampled * (1 + 1e-5)
+            peak, sampled = case.row[f"peak_bearing{k + 1}_journal_m"], np.hypot(h[f"journal_{k}_x"], h[f"journal_{k}_y"]).max()
+            assert sampled * (1 - 1e-12) <= peak <= sampled * (1 + 1e-5)
             assert np.isnan(case.row[f"peak_bearing{k + 1}_journal_ratio"])  # a linear bearing has no clearance
 
 
