@@ -49,7 +49,7 @@ def build_parts(cfg: Config) -> "Parts":
     (6345, 11.0)
     """
     from ..model.building import Building
-    from ..model.isolators import RFBI
+    from ..model.isolators import ISOLATOR_TYPES
     from ..model.system import Parts
 
     m = cfg.machine
@@ -76,7 +76,14 @@ def build_parts(cfg: Config) -> "Parts":
         base_mass=m_bs,
         machine_floor=floor,
         isolators={
-            "machine": RFBI.from_period("machine", iso.machine.period, iso.machine.damping, iso.machine.mu, m_R + m_bR),
-            "building": RFBI.from_period("building", iso.building.period, iso.building.damping, iso.building.mu, M_t),
+            "machine": isolator_of(ISOLATOR_TYPES, "machine", iso.machine, m_R + m_bR),
+            "building": isolator_of(ISOLATOR_TYPES, "building", iso.building, M_t),
         },
     )
+
+
+def isolator_of(types: dict, site: str, spec, mass: float):
+    """The isolator of a config section ``spec`` (its ``type`` and the keys that type reads)
+    at ``site``, carrying ``mass`` [kg]."""
+    kind = types[spec.type]
+    return kind.from_params(site, {key: getattr(spec, key) for key in kind.parameters}, mass)

@@ -7,11 +7,12 @@ run by one checker, like the schema's own constraints.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Iterator
 from typing import Any
 
 from ..errors import InputError
-from .schema import SOLVER_METHODS, Config, accepted_range
+from .schema import ISOLATOR_LAW_KEYS, SOLVER_METHODS, Config, accepted_range
 
 Locate = Callable[[tuple], tuple[str | None, int | None]]
 
@@ -73,9 +74,37 @@ def _rules(cfg: Config) -> Iterator[tuple[tuple, bool, Callable[[], str]]]:
            lambda: f"expected one of {', '.join(sorted(SOLVER_METHODS))}, got {cfg.solver.method!r}")
 
 
+def _isolator_rules(cfg: Config, locate: Locate) -> Iterator[tuple[tuple, bool, Callable[[], str]]]:
+    """Each isolator's law keys (:data:`~.schema.ISOLATOR_LAW_KEYS`) that its ``type`` does
+    not read are refused when given: a key is given when it has a line (or ``--set``) of
+    its own, or a value other than the default. A friction pendulum takes ``period`` or
+    ``radius``, not both; a pure-friction slider needs friction."""
+    from ..model.isolators import ISOLATOR_TYPES
+
+    for site in ("machine", "building"):
+        spec = getattr(cfg.isolators, site)
+        kind = ISOLATOR_TYPES[spec.type]
+        fields = type(spec).model_fields
+
+        def given(key: str) -> bool:
+            path = ("isolators", site, key)
+            where = locate(path)
+            return (where[0] is not None and where != locate(path[:-1])) or getattr(spec, key) != fields[key].default
+
+        for key in ISOLATOR_LAW_KEYS:
+            yield (("isolators", site, key), key in kind.parameters or not given(key),
+                   lambda: f"not a parameter of isolator type {spec.type!r} (its parameters: {', '.join(kind.parameters)})")
+        if spec.type == "friction_pendulum":
+            yield (("isolators", site, "radius"), not (spec.radius is not None and given("period")),
+                   lambda: "expected radius or period for a friction_pendulum, not both")
+        if spec.type == "pure_friction":
+            yield (("isolators", site, "mu"), spec.mu > 0,
+                   lambda: f"expected mu > 0 for a pure_friction isolator (it has no spring), got {spec.mu}")
+
+
 def check(cfg: Config, locate: Locate, default_source: str) -> None:
     """Raise :class:`InputError` for the first rule that fails."""
-    for path, ok, message in _rules(cfg):
+    for path, ok, message in itertools.chain(_rules(cfg), _isolator_rules(cfg, locate)):
         if not ok:
             source, line = locate(path)
             raise InputError(message(), source or default_source, ".".join(map(str, path)), line)

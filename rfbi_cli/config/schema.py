@@ -128,17 +128,54 @@ class Building(Strict):
     storey_height: float | None = _f(None, "m", "storey height, for drift ratios", gt=0, le=100.0)
 
 
-class MachineIsolator(Strict):
-    period: float = _f(4.0, "s", "isolator period T_bR", ge=0.01, le=1e6)
-    damping: float = _f(0.08, "-", "isolator damping ratio xi_bR", ge=0, lt=1)
-    mu: float = _f(0.1, "-", "friction coefficient mu_R", ge=0, le=1e6)
+#: The isolator types ``isolators.<site>.type`` may name. The schema sits above the model and
+#: does not import it: each is the ``type_name`` of a class in
+#: :data:`rfbi_cli.model.isolators.ISOLATOR_TYPES` (a test holds the two equal).
+ISOLATOR_TYPE_NAMES: tuple[str, ...] = ("rfbi", "pure_friction", "lrb", "lead_rubber", "edf", "friction_pendulum")
+#: The keys of an isolator section that belong to its law, each read by some types only
+#: (which: :attr:`parameters` of each type; :mod:`rfbi_cli.config.checks` refuses the others).
+ISOLATOR_LAW_KEYS: tuple[str, ...] = ("period", "damping", "mu", "radius", "post_yield_ratio", "yield_ratio")
+#: Isolator keys a JSON dump (run ids, echoed configs) leaves out at these values: the
+#: RFBI's sections dump as they did before the types existed, so its runs keep their ids.
+ISOLATOR_OMITTED: dict[str, Any] = {"type": "rfbi", "radius": None, "post_yield_ratio": None, "yield_ratio": None}
+
+
+class IsolatorSpec(Strict):
+    """The keys every isolator site has: its type and the parameters of the laws."""
+
+    type: Literal["rfbi", "pure_friction", "lrb", "lead_rubber", "edf", "friction_pendulum"] = _f(
+        "rfbi", "-", "isolator type: 'rfbi' (friction + spring + damper), 'pure_friction', 'lrb' (laminated rubber), "
+        "'lead_rubber' (bilinear), 'edf' (elastomer + friction plate), 'friction_pendulum' (docs/model.md, isolator types)")
+    radius: float | None = _f(None, "m", "friction_pendulum: radius of curvature R (instead of period: T_b = 2 pi sqrt(R/g))",
+                              gt=0, le=1e12)
+    post_yield_ratio: float | None = _f(None, "-", "lead_rubber: post-yield stiffness ratio alpha = k_post / k_0 (default 0.1)",
+                                        ge=0, le=1)
+    yield_ratio: float | None = _f(None, "-", "lead_rubber: yield force F_y / (M g), M the carried mass (default 0.05)",
+                                   ge=0, le=1e6)
+
+    @model_serializer(mode="wrap")
+    def _no_default_type(self, handler: SerializerFunctionWrapHandler, info: SerializationInfo) -> dict[str, Any]:
+        """An RFBI's section dumps to JSON without ``type`` and the other types' keys
+        (:data:`ISOLATOR_OMITTED`), as it did before they existed; Python dumps keep them."""
+        out = handler(self)
+        if info.mode == "json":
+            for key, value in ISOLATOR_OMITTED.items():
+                if key in out and out[key] == value:
+                    out.pop(key)
+        return out
+
+
+class MachineIsolator(IsolatorSpec):
+    period: float = _f(4.0, "s", "isolator period T_bR (rfbi, lrb, edf, friction_pendulum; lead_rubber: of its initial stiffness k_0)", ge=0.01, le=1e6)
+    damping: float = _f(0.08, "-", "isolator damping ratio xi_bR (rfbi, lrb, edf, lead_rubber: on T_0)", ge=0, lt=1)
+    mu: float = _f(0.1, "-", "friction coefficient mu_R (rfbi, pure_friction, edf, friction_pendulum)", ge=0, le=1e6)
     mat_mass_ratio: float = _f(1.0, "-", "machine mat mass m_bR / m_R", ge=1e-6, le=1e6)
 
 
-class BuildingIsolator(Strict):
-    period: float = _f(4.0, "s", "isolator period T_bs", ge=0.01, le=1e6)
-    damping: float = _f(0.08, "-", "isolator damping ratio xi_bs", ge=0, lt=1)
-    mu: float = _f(0.1, "-", "friction coefficient mu_s", ge=0, le=1e6)
+class BuildingIsolator(IsolatorSpec):
+    period: float = _f(4.0, "s", "isolator period T_bs (rfbi, lrb, edf, friction_pendulum; lead_rubber: of its initial stiffness k_0)", ge=0.01, le=1e6)
+    damping: float = _f(0.08, "-", "isolator damping ratio xi_bs (rfbi, lrb, edf, lead_rubber: on T_0)", ge=0, lt=1)
+    mu: float = _f(0.1, "-", "friction coefficient mu_s (rfbi, pure_friction, edf, friction_pendulum)", ge=0, le=1e6)
 
 
 class Isolators(Strict):

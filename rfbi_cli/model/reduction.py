@@ -189,7 +189,7 @@ def reduce_system(system: CoupledSystem, basis: RotorBasis) -> ReducedSystem:
     if system.parts.rotor is None or lay.n_q != basis.Phi.shape[0]:
         raise ValueError("the basis does not belong to this system's rotor")
     R = projection(lay, basis.Phi)
-    red = Layout(lay.storeys, basis.size)
+    red = Layout(lay.storeys, basis.size, lay.internal)
     return ReducedSystem(
         system.parts, system.configuration, system.omega, red,
         system.T @ R, R.T @ system.M @ R, R.T @ system.C @ R, R.T @ system.K @ R,

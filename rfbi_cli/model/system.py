@@ -84,10 +84,13 @@ class Parts:
 
 @dataclass(frozen=True)
 class Layout:
-    """Indices of the coordinates in z."""
+    """Indices of the coordinates in z: ``[s_s, u_1..u_p, s_R, w..., q]``, with one internal
+    coordinate ``w`` for each site in ``internal`` (an isolator law with an internal state:
+    :attr:`~.isolators.IsolatorType.internal_stiffness`), none for the RFBI's; the rotor's last."""
 
     storeys: int
     n_q: int
+    internal: tuple[str, ...] = ()
 
     @property
     def s_s(self) -> int:
@@ -103,11 +106,16 @@ class Layout:
 
     @property
     def q(self) -> np.ndarray:
-        return np.arange(2 + self.storeys, 2 + self.storeys + self.n_q)
+        start = 2 + self.storeys + len(self.internal)
+        return np.arange(start, start + self.n_q)
 
     @property
     def n(self) -> int:
-        return 2 + self.storeys + self.n_q
+        return 2 + self.storeys + len(self.internal) + self.n_q
+
+    def internal_dof(self, site: str) -> int | None:
+        """The internal coordinate of the isolator at ``site`` (None: its law has none)."""
+        return 2 + self.storeys + self.internal.index(site) if site in self.internal else None
 
     def slip(self, site: str) -> int:
         """The slip coordinate of an isolator site: the building mat's s_s, the machine mat's s_R."""
@@ -216,8 +224,16 @@ class CoupledSystem:
         for j, iso in zip(self.isolator_dofs, self.isolators):
             add(f"normal_{iso.name}", a=self.normal.copy(), u=np.array([0.0, iso.carried_mass, iso.carried_mass * G]))
             e = zero.copy()
-            e[j] = -iso.stiffness
-            add(f"stick_force_{iso.name}", z=e, a=-self.M[j].copy(), u=np.array([-self.Px[j], -self.Py[j], 0.0]))
+            w = lay.internal_dof(iso.name)
+            if w is None:
+                e[j] = -iso.stiffness
+                add(f"stick_force_{iso.name}", z=e, a=-self.M[j].copy(), u=np.array([-self.Px[j], -self.Py[j], 0.0]))
+                continue
+            # a law with a slider in series with a spring: the slider's force k_h (s - w), its strength a N + b
+            e[j], e[w] = iso.internal_stiffness, -iso.internal_stiffness
+            add(f"stick_force_{iso.name}", z=e)
+            a, b = iso.strength()
+            add(f"strength_{iso.name}", a=a * self.normal, u=np.array([0.0, a * iso.carried_mass, a * iso.carried_mass * G + b]))
         return out
 
     def floor_body(self, floor: int) -> int:
@@ -226,16 +242,47 @@ class CoupledSystem:
 
     # ------------------------------------------------------------------ phases
     def free_dofs(self, phases: Sequence[int]) -> np.ndarray:
-        """DOFs that move in a phase: all but the locked and the sticking isolators."""
+        """DOFs that move in a phase: all but the locked, the sticking isolators and the
+        internal coordinates (massless: held, or tied to their slip by the law)."""
         drop = set(self.locked)
+        drop.update(self.internal_dofs)
         for j, ph, iso in zip(self.isolator_dofs, phases, self.isolators):
             if iso.sticks(ph):
                 drop.add(j)
         return np.array([i for i in range(self.n) if i not in drop], dtype=int)
 
     def stuck_dofs(self, phases: Sequence[int]) -> list[int]:
-        """DOFs of the isolators held in a phase, in the order of :attr:`isolators`."""
-        return [j for j, ph, iso in zip(self.isolator_dofs, phases, self.isolators) if iso.sticks(ph)]
+        """DOFs held in a phase, in the order of :attr:`isolators`: each sticking isolator's
+        slip, then the internal coordinates held (each spring loading its isolator's DOF)."""
+        out = [j for j, ph, iso in zip(self.isolator_dofs, phases, self.isolators) if iso.sticks(ph)]
+        for ph, iso in zip(phases, self.isolators):
+            w = self.layout.internal_dof(iso.name)
+            if w is not None and iso.holds_internal(ph):
+                out.append(w)
+        return out
+
+    @property
+    def internal_dofs(self) -> list[int]:
+        """Every internal coordinate of z (of active and locked sites)."""
+        return [self.layout.internal_dof(site) for site in self.layout.internal]
+
+    def switch_internal(self, j: int, old: int, new: int, z: np.ndarray, normal: float) -> None:
+        """Isolator ``j`` goes from phase ``old`` to ``new``: its internal coordinate in ``z``
+        (in place) brought up to date in ``old`` (where the law ties it to the slip), then
+        set as ``new`` takes it (:meth:`~.isolators.IsolatorType.internal_value`)."""
+        iso = self.isolators[j]
+        w = self.layout.internal_dof(iso.name)
+        if w is None:
+            return
+        s = float(z[self.isolator_dofs[j]])
+        z[w] = iso.internal_value(new, s, iso.internal_value(old, s, float(z[w]), normal), normal)
+
+    def sync_internal(self, phases: Sequence[int], z: np.ndarray, normals: Sequence[float]) -> None:
+        """Every internal coordinate in ``z`` (in place) as the phases tie it to its slip."""
+        for j, (ph, iso) in enumerate(zip(phases, self.isolators)):
+            w = self.layout.internal_dof(iso.name)
+            if w is not None:
+                z[w] = iso.internal_value(ph, float(z[self.isolator_dofs[j]]), float(z[w]), float(normals[j]))
 
     def phase(self, phases: Sequence[int]) -> "Phase":
         """The linear time-invariant system of one phase (cached)."""
@@ -260,6 +307,9 @@ class Phase:
     Bu: np.ndarray
     Ax: np.ndarray
     Au: np.ndarray
+    #: ``z_f''`` per unit of each held DOF (:meth:`CoupledSystem.stuck_dofs`): the held internal
+    #: coordinates' springs, ``M^-1 (-K[free, held])``; None when they load nothing (every RFBI).
+    As: np.ndarray | None = None
     _maps: tuple | None = field(default=None, repr=False)
 
     @classmethod
@@ -272,11 +322,14 @@ class Phase:
         pos = {d: i for i, d in enumerate(f)}
         for j, ph, iso in zip(sys.isolator_dofs, phases, sys.isolators):
             if j in pos:
-                iso.modify_phase(ph, M, Bu, pos[j], sys.normal[f])
+                iso.modify_phase(ph, M, Bu, pos[j], sys.normal[f], K)
         lu = sla.lu_factor(M)
         Ax = -sla.lu_solve(lu, np.hstack([K, C]))
         Au = sla.lu_solve(lu, Bu)
-        return cls(phases, f, M, C, K, Bu, Ax, Au)
+        held = sys.stuck_dofs(phases)
+        load = -sys.K[np.ix_(f, held)] if held else None
+        As = sla.lu_solve(lu, load) if load is not None and np.any(load) else None
+        return cls(phases, f, M, C, K, Bu, Ax, Au, As)
 
     @property
     def n(self) -> int:
@@ -309,6 +362,8 @@ class Phase:
         Du = U + Aa[:, f] @ self.Au
         stuck = sys.stuck_dofs(self.phases)
         Cs = Z[:, stuck] if stuck else np.zeros((len(outs), 0))
+        if self.As is not None:  # the held springs' load moves the accelerations too
+            Cs = Cs + Aa[:, f] @ self.As
         self._maps = (Cx, Du, Cs)
         return self._maps
 
@@ -321,7 +376,9 @@ def assemble(parts: Parts, configuration: str, omega: float) -> CoupledSystem:
     rotor = parts.rotor
     n_q = rotor.n_dof if rotor is not None else 0
     p = parts.building.storeys
-    lay = Layout(p, n_q)
+    internal = tuple(site for site in sorted(ISOLATOR_NAMES, key=lambda s: {"building": 0, "machine": 1}[s])
+                     if parts.isolators[site].internal_stiffness > 0)
+    lay = Layout(p, n_q, internal)
     n = lay.n
     N = parts.machine_floor
 
@@ -358,6 +415,10 @@ def assemble(parts: Parts, configuration: str, omega: float) -> CoupledSystem:
     for site in lay.sites:
         j, iso = lay.slip(site), parts.isolators[site]
         K[j, j], C[j, j] = iso.stiffness, iso.damping
+        w = lay.internal_dof(site)
+        if w is not None:  # the spring between the slip and the internal coordinate
+            K[w, w] = iso.internal_stiffness
+            K[j, w] = K[w, j] = -iso.internal_stiffness
     if p:
         fl = np.ix_(lay.floors, lay.floors)
         K[fl] = parts.building.stiffness_matrix

@@ -287,6 +287,8 @@ class _Run(Run):
             X = now["X"]
             if zero:
                 X[self.n + self.dofs[j]] = 0.0
+            if new != key_l[j] and self.sys.internal_dofs:  # an internal coordinate set by the law
+                self.sys.switch_internal(j, key_l[j], new, X[: self.n], float(now["NF"][2 * j]))
             if new != key_l[j]:
                 self.record_switch(key_l, j, new, changes)
                 now["changed"] = True

@@ -11,7 +11,7 @@ from typing import Any
 from pydantic import BaseModel
 
 from ..config import Config
-from ..config.schema import Isolators
+from ..config.schema import ISOLATOR_OMITTED, Isolators
 from ..digest import canonical, digest
 from ..model.system import CONFIGURATIONS, ISOLATOR_NAMES
 
@@ -58,6 +58,9 @@ def unit_id(configuration: str, effective: dict[str, Any], records: dict[str, st
 OMITTED: dict[tuple[str, str], Any] = {
     ("Excitation", "taper"): lambda v: not v,
     ("Solver", "rotor_modes"): lambda v: v == "full",
+    # an RFBI's isolator section (config.schema.ISOLATOR_OMITTED)
+    **{(model, key): (lambda v, d=default: v == d) for model in ("MachineIsolator", "BuildingIsolator")
+       for key, default in ISOLATOR_OMITTED.items()},
 }
 
 

@@ -13,7 +13,13 @@ each *phase* the coupled equations are linear, and the isolator says
 - the phase it takes at an event (:meth:`~IsolatorType.event_phase`), when the phases are
   made consistent (:meth:`~IsolatorType.next_phase`) and the margin inside which a decision
   already taken at an instant stands (:meth:`~IsolatorType.marginal`);
-- the power it dissipates, for the energy account (:meth:`~IsolatorType.dissipated_power`).
+- the power it dissipates, for the energy account (:meth:`~IsolatorType.dissipated_power`);
+- an *internal coordinate* where its law has one (a plastic offset, the slip of a friction
+  plate in series with a spring: :attr:`~IsolatorType.internal_stiffness` > 0). It is a
+  coordinate of z with no mass that never moves on its own: held, like a sticking slip,
+  in the phases where :meth:`~IsolatorType.holds_internal` says so (its spring then
+  loads the isolator's DOF with a constant force), and set by the isolator at each of its
+  phase changes (:meth:`~IsolatorType.internal_value`).
 
 A phase is a small integer; the codes below are shared by every type, so that the
 transition counters and the phase columns of a history read alike.
@@ -82,10 +88,30 @@ class IsolatorType(Protocol):
         """Whether its DOF is held (removed from the equations) in ``phase``."""
         ...
 
-    def modify_phase(self, phase: int, M: np.ndarray, Bu: np.ndarray, row: int, normal: np.ndarray) -> None:
-        """Add its terms to its ``row`` of a phase's mass matrix ``M`` and input matrix ``Bu``
-        (columns ``x_g''``, ``y_g''``, 1), in place. ``normal`` is the normal-force row ``n``
-        on the phase's free DOFs (``N = m (g + y_g'') + n . z''``)."""
+    def modify_phase(self, phase: int, M: np.ndarray, Bu: np.ndarray, row: int, normal: np.ndarray,
+                     K: np.ndarray | None = None) -> None:
+        """Add its terms to its ``row`` of a phase's mass matrix ``M``, input matrix ``Bu``
+        (columns ``x_g''``, ``y_g''``, 1) and stiffness matrix ``K``, in place. ``normal`` is
+        the normal-force row ``n`` on the phase's free DOFs (``N = m (g + y_g'') + n . z''``)."""
+        ...
+
+    # ------------------------------------------------------------------ internal coordinate
+    internal_stiffness: float
+    """k_h of the spring between its DOF and its internal coordinate w (0: it has none):
+    the coupled K gets ``k_h`` on (w, w) and ``-k_h`` on (s, w), (w, s)."""
+
+    def holds_internal(self, phase: int) -> bool:
+        """Whether its internal coordinate is held (its spring acting) in ``phase``."""
+        ...
+
+    def internal_value(self, phase: int, slip: float, internal: float, normal: float) -> float:
+        """The internal coordinate in ``phase`` at slip ``slip`` (normal force ``normal``):
+        the held value where it is held, else the value its law ties to the slip."""
+        ...
+
+    def strength(self) -> tuple[float, float]:
+        """Its slider's strength as ``(a, b)``: ``a N + b`` (the RFBI: ``(mu, 0)``); the channel
+        ``strength_<name>`` of an isolator with an internal coordinate."""
         ...
 
     def switching_functions(self, phase: int) -> tuple[str, ...]:

@@ -20,8 +20,9 @@ sticking one), ``uplift`` (N of either) and ``landing`` (-N of an isolator that 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -56,6 +57,8 @@ class RFBI:
 
     type_name: ClassVar[str] = "rfbi"
     phase_names: ClassVar[dict[int, str]] = PHASE_NAMES
+    #: The config keys of ``isolators.<site>`` this type reads (besides ``type`` and the mat's mass).
+    parameters: ClassVar[tuple[str, ...]] = ("period", "damping", "mu")
 
     name: str
     stiffness: float
@@ -68,6 +71,11 @@ class RFBI:
         """``omega_b^2 = k_b / m`` and ``2 xi_b omega_b = c_b / m`` (paper Eq. 19)."""
         omega = 2.0 * np.pi / period
         return cls(name, omega**2 * mass, 2.0 * damping_ratio * omega * mass, mu, mass)
+
+    @classmethod
+    def from_params(cls, name: str, params: Mapping[str, Any], mass: float) -> "RFBI":
+        """The isolator of the config keys :attr:`parameters` (``params``) carrying ``mass``."""
+        return cls.from_period(name, params["period"], params["damping"], params["mu"], mass)
 
     @property
     def frictionless(self) -> bool:
@@ -98,7 +106,20 @@ class RFBI:
         """Whether friction acts in ``phase`` (sliding, mu > 0)."""
         return phase in SLIPS and not self.frictionless
 
-    def modify_phase(self, phase: int, M: np.ndarray, Bu: np.ndarray, row: int, normal: np.ndarray) -> None:
+    #: No internal coordinate (:class:`~.base.IsolatorType`).
+    internal_stiffness: ClassVar[float] = 0.0
+
+    def holds_internal(self, phase: int) -> bool:
+        return False
+
+    def internal_value(self, phase: int, slip: float, internal: float, normal: float) -> float:
+        return internal
+
+    def strength(self) -> tuple[float, float]:
+        return (self.mu, 0.0)
+
+    def modify_phase(self, phase: int, M: np.ndarray, Bu: np.ndarray, row: int, normal: np.ndarray,
+                     K: np.ndarray | None = None) -> None:
         """While sliding, ``F = mu sgn N`` with ``N = m (g + y_g'') + n . z''``: ``mu sgn n`` joins
         the mass row, ``-mu sgn m`` the ``y_g''`` input and ``-mu sgn m g`` the constant one."""
         if not self.rubbing(phase):

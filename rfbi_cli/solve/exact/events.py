@@ -121,7 +121,7 @@ class EventHandling:
                 return self.force_and_normal(tuple(trial), j, st, u)
 
             new, st.v[dofj] = iso.event_phase(kind, cur, float(st.v[dofj]), needed)
-            self.change(key, j, new, st, changes)
+            self.change(key, j, new, st, changes, u)
 
         def wants(j: int, k: tuple[int, ...]) -> tuple[int, bool]:
             iso, cur = self.isos[j], k[j]
@@ -137,13 +137,17 @@ class EventHandling:
                 new = cur  # a marginal case already decided at this instant
             return new, False
 
-        self.settle_phases(key, changes, st.t, wants, lambda j, new, _: self.change(key, j, new, st, changes))
+        self.settle_phases(key, changes, st.t, wants, lambda j, new, _: self.change(key, j, new, st, changes, u))
         return tuple(key), st
 
-    def change(self, key: list[int], j: int, new: int, st: State, changes: list[int]) -> None:
-        """Put isolator ``j`` in phase ``new`` (a sticking isolator keeps its slip, stops)."""
+    def change(self, key: list[int], j: int, new: int, st: State, changes: list[int], u: np.ndarray) -> None:
+        """Put isolator ``j`` in phase ``new`` (a sticking isolator keeps its slip, stops; an
+        internal coordinate is set as the isolator's law says)."""
         if new == key[j]:
             return
+        old = key[j]
+        if self.sys.internal_dofs:
+            self.sys.switch_internal(j, old, new, st.z, self.force_and_normal(tuple(key), j, st, u)[1])
         self.record_switch(key, j, new, changes)
         if self.isos[j].sticks(new):
             st.v[self.sys.isolator_dofs[j]] = 0.0

@@ -112,6 +112,20 @@ class ModalPhase:
         self.Cm_red_im = np.ascontiguousarray(self.Cm_red.imag)
         self.Bm_red = np.ascontiguousarray(self.Bm[self.red])
 
+    def with_load(self, acc: np.ndarray) -> "ModalPhase":
+        """This phase with the constant extra acceleration ``acc`` of its free DOFs (the load
+        of the held internal coordinates' springs) added to its constant input (u[2] = 1):
+        a copy sharing the decomposition and the sub-grid factors."""
+        import copy
+
+        out = copy.copy(self)
+        out.Bm = self.Bm.copy()
+        out.Bm[:, 2] += self.Vinv @ np.concatenate([np.zeros(len(self.free)), acc])
+        out.Au = self.Au.copy()
+        out.Au[:, 2] += acc
+        out.Bm_red = np.ascontiguousarray(out.Bm[out.red])
+        return out
+
     def expand(self, eta_red: np.ndarray) -> np.ndarray:
         """The full modal state from the reduced one (conjugates filled in)."""
         eta = np.zeros(len(self.lam), dtype=complex)

@@ -88,13 +88,19 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         """Make ``key`` the current phase, starting from the full state ``st``."""
         self.key = key
         self.m = self.mp(key)
+        As = self.sys.phase(key).As
+        if As is not None:  # held internal coordinates load the phase: a constant input
+            self.m = self.m.with_load(As @ st.z[self.direct_maps(key)[4]])
         self.eta = self.eta_of(self.m, st)
         self.z = st.z.copy()  # keeps the stuck slips (and the locked zeros)
         self.off = self.offset(self.m, st)
         self.t = st.t
 
     def current_state(self) -> State:
-        return self.state_from(self.m, self.eta, self.t, State(self.t, self.z, self.z))
+        st = self.state_from(self.m, self.eta, self.t, State(self.t, self.z, self.z))
+        if self.sys.internal_dofs:  # the internal coordinates a phase ties to their slips
+            self.sys.sync_internal(self.key, st.z, self.last_Y[self._normal_idx])
+        return st
 
     def _start(self) -> None:
         """From rest, every isolator in its initial phase, the phases made consistent."""
