@@ -121,7 +121,27 @@ class Modes:
 
     @property
     def max_real(self) -> float:
-        return float(self.eigenvalues.real.max())
+        """The largest real part over the modes that are not neutral (:func:`growth_rate`)."""
+        return growth_rate(self.eigenvalues)
+
+
+#: Eigenvalues below this modulus [rad/s] (periods above 6000 s) are the neutral modes of an
+#: isolator without restoring force (a pure-friction slider's centring pair, a sliding EDF
+#: plate: docs/model.md section 4.1); their real part is round-off and says nothing of
+#: stability. No RFBI system has one (its isolator modes are near 2 pi / T_b).
+NEUTRAL_RAD_S = 1e-3
+
+
+def growth_rate(lam: np.ndarray) -> float:
+    """The largest real part of the eigenvalues ``lam`` with ``|lambda| >= NEUTRAL_RAD_S``.
+
+    Examples
+    --------
+    >>> growth_rate(np.array([1e-11 + 6e-5j, -0.5 + 3j]))
+    -0.5
+    """
+    live = lam[np.abs(lam) >= NEUTRAL_RAD_S]
+    return float(live.real.max()) if live.size else float(lam.real.max())
 
 
 def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
@@ -159,7 +179,7 @@ def parallel_map(fn: Callable[[_T], _R], items: Iterable[_T], jobs: int) -> list
 
 def max_real_part(model: EigenModel, omega: float) -> float:
     """Largest real part of the eigenvalues at ``omega`` [rad/s] (no eigenvectors)."""
-    return float(np.linalg.eigvals(state_matrix(*model.matrices(omega))).real.max())
+    return growth_rate(np.linalg.eigvals(state_matrix(*model.matrices(omega))))
 
 
 def _ranked_eigenvalues(model: EigenModel, omega: float) -> np.ndarray:

@@ -14,9 +14,12 @@ error bounded by ``omega_c^2 max|s|`` acting over a record of length T moves a s
 most ``omega_c^2 max|s| T^2 / 2``: ``2e-7 max|s|`` for T = 20 s, ``5e-6 max|s|`` for T = 100 s,
 and it changes a friction-force comparison by ``omega_c^2 |s| / (mu g)`` relative to
 ``mu N`` (4e-10 for |s| = 0.1 m, mu = 0.1: far inside the 1e-7 margin of a decision). A
-test holds the exact method to this bound against a rigid block with no spring at all
-(tests/model/test_isolator_types.py); the energy account counts the spring's strain
-energy, which is below ``M omega_c^2 max|s|^2 / 2``.
+test compares the exact method with a rigid block with no spring at all (to the
+reference's accuracy, 1e-5), and holds the effect of a spring 100 times stiffer (where
+it is measurable above the event location's round-off) within this bound
+(tests/model/test_isolator_types.py). The estimate is that of the sliding motion; a
+stick-slip decision it could flip lies within ``omega_c^2 |s| / (mu g)`` of its limit. The
+energy account counts the spring's strain energy, below ``M omega_c^2 max|s|^2 / 2``.
 """
 
 from __future__ import annotations
