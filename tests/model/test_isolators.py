@@ -22,7 +22,7 @@ def iso() -> RFBI:
 
 
 def test_registry_holds_the_rfbi_by_its_type_name():
-    assert ISOLATOR_TYPES == {"rfbi": RFBI}
+    assert ISOLATOR_TYPES["rfbi"] is RFBI  # the other types: tests/model/test_isolator_types.py
     # every member of the protocol is provided
     members = [m for m in vars(IsolatorType) if not m.startswith("_")] + list(IsolatorType.__annotations__)
     missing = [m for m in members if not hasattr(RFBI("x", 1.0, 0.0, 0.1, 1.0), m)]

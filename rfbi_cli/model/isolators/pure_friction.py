@@ -11,7 +11,7 @@ of period :data:`CENTRING_PERIOD` (1e5 s), ``k_c = M (2 pi / T_c)^2``, which spl
 block into a pair ``+-i omega_c`` that diagonalises with a condition number near
 ``1 / omega_c`` (about 1.6e4). Its force is ``k_c |s| = M omega_c^2 |s|``; an acceleration
 error bounded by ``omega_c^2 max|s|`` acting over a record of length T moves a slip by at
-most ``omega_c^2 max|s| T^2 / 2``: ``2e-7 max|s|`` for T = 20 s, ``5e-6 max|s|`` for T = 100 s,
+most ``omega_c^2 max|s| T^2 / 2``: ``8e-7 max|s|`` for T = 20 s, ``2e-5 max|s|`` for T = 100 s,
 and it changes a friction-force comparison by ``omega_c^2 |s| / (mu g)`` relative to
 ``mu N`` (4e-10 for |s| = 0.1 m, mu = 0.1: far inside the 1e-7 margin of a decision). A
 test compares the exact method with a rigid block with no spring at all (to the
@@ -42,7 +42,7 @@ def centring_bound(max_slip: float, duration: float) -> float:
     Examples
     --------
     >>> f"{centring_bound(0.1, 20.0):.1e}"
-    '7.9e-07'
+    '7.9e-08'
     """
     omega = 2.0 * np.pi / CENTRING_PERIOD
     return 0.5 * omega**2 * max_slip * duration**2
