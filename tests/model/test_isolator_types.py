@@ -384,7 +384,7 @@ def test_energy_balance_with_the_rotor_and_exact_against_newmark(kind, configura
     assert abs(e["residual"]) <= 1e-3 * e["input"], e
     for ch in ("disk_acc", "machine_floor_acc", "journal_0"):
         assert out["newmark"].peaks[ch][0] == pytest.approx(out["exact"].peaks[ch][0], rel=1e-2), ch
-    for site in ("machine", "building"):
+    for site in out["exact"].transitions:  # the configuration's isolators
         ch = f"slip_{site}"
         tol = 6e-2 if kind == "pure_friction" else 1e-2  # no restoring force: the threshold's drift stays
         assert out["newmark"].peaks[ch][0] == pytest.approx(out["exact"].peaks[ch][0], rel=tol, abs=1e-9), ch
