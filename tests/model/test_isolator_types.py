@@ -111,6 +111,22 @@ def test_a_file_naming_the_default_value_of_a_foreign_key_is_refused(tmp_path):
         load_config([f])
 
 
+def test_a_study_case_with_a_foreign_key_is_refused_with_its_line(cli, tmp_path):
+    from tests.conftest import assert_input_error, write_study
+
+    f = write_study(tmp_path, "name: bad\nconfigurations: [rotor-rfbi-structure]\nsweep:\n  grid:\n"
+                              "    - building.period: [0.2, 0.5]\n    - cases:\n"
+                              "        - {isolators.machine.type: lrb}\n"
+                              "        - {isolators.machine.type: lrb, isolators.machine.mu: 0.05}\n")
+    assert_input_error(cli("validate", str(f)), f"{f}:8: isolators.machine.mu: not a parameter of isolator type 'lrb'")
+
+
+def test_the_isolator_study_is_valid(cli):
+    proc = cli("validate", "studies/isolators.yaml")
+    assert proc.returncode == 0, proc.stderr
+    assert "380 distinct runs" in proc.stdout
+
+
 def test_the_rfbi_section_dumps_as_before_the_types_existed():
     dump = load_config().model_dump(mode="json")["isolators"]
     assert set(dump["machine"]) == {"period", "damping", "mu", "mat_mass_ratio"}
