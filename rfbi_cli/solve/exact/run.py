@@ -105,7 +105,11 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         that starts at the friction limit has, in its modes, a velocity of that size
         (slightly negative as often as not) before it grows."""
         self.key = key
-        self.m = m = self.mp(key)
+        m = self.mp(key)
+        As = self.sys.phase(key).As
+        if As is not None:  # held internal coordinates load the phase: a constant input
+            m = m.with_load(As @ st.z[self.direct_maps(key)[4]])
+        self.m = m
         self.eta = self.eta_of(m, st)
         self.z = st.z.copy()  # keeps the stuck slips (and the locked zeros)
         self.off = self.offset(m, st)
@@ -118,7 +122,10 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
             self.floor = np.zeros(0)
 
     def current_state(self) -> State:
-        return self.state_from(self.m, self.eta, self.t, State(self.t, self.z, self.z))
+        st = self.state_from(self.m, self.eta, self.t, State(self.t, self.z, self.z))
+        if self.sys.internal_dofs:  # the internal coordinates a phase ties to their slips
+            self.sys.sync_internal(self.key, st.z, self.last_Y[self._normal_idx])
+        return st
 
     def _start(self) -> None:
         """From rest, every isolator in its initial phase, the phases made consistent."""
