@@ -54,3 +54,32 @@ def test_run_peaks_and_printout_are_bit_identical(tmp_path):
     for case in got["cases"].values():
         case.pop("wall_time_s")
     assert got == want
+
+
+def _numbers_digest() -> str:
+    """SHA-256 of the golden numbers: every column of the table but the run ids (which hold the
+    revision), and the run's peaks."""
+    import hashlib
+
+    table = pd.read_parquet(GOLDEN / "sweep.parquet").drop(columns=["unit_id"])
+    h = hashlib.sha256()
+    for name in table.columns:
+        h.update(name.encode())
+        h.update(table[name].astype(str).str.cat(sep="\x1f").encode())
+    run = json.loads((GOLDEN / "run.json").read_text())
+    h.update(json.dumps(run["cases"], sort_keys=True).encode())
+    return h.hexdigest()
+
+
+#: The golden numbers of each model revision (rfbi_cli.study.ids.MODEL_REVISION).
+GOLDEN_NUMBERS = {2: "837965da1de8d8d3502748853ea75e453a1dc4618bf03e4fb7be89c4726d13ad"}
+
+
+def test_the_golden_numbers_belong_to_the_model_revision():
+    """New golden numbers (a solver or model change that moves results) need a new
+    MODEL_REVISION, or a resumed results directory would mix rows of the two versions: record
+    the new digest under the bumped revision."""
+    from rfbi_cli.study.ids import MODEL_REVISION
+
+    assert GOLDEN_NUMBERS.get(MODEL_REVISION) == _numbers_digest(), (
+        "the golden numbers changed: bump MODEL_REVISION and record their digest here")
