@@ -30,7 +30,7 @@ from ..io import metadata_json
 from ..outputs import (ALWAYS_KEPT, COLUMNS, KEY_NAMES, OUTPUT_NAMES, RECORD_NAMES, RESULT_STATUSES, arrow_fields,
                        output_columns)
 from .dispatch import ExecutorLost, check_executor_options, make_executor
-from .ids import UnitIds, case_id
+from .ids import MODEL_REVISION, UnitIds, case_id
 from .shard import shard_units, task_costs
 from ..case.floor_spectra import check_locations
 from ..config.schema import Spectra
@@ -256,6 +256,7 @@ def metadata(p: Plan) -> dict[str, Any]:
         "study_checksum": p.study.checksum,
         "base_config": Config.model_validate(p.study.base_data).model_dump(mode="json"),
         "package_version": __version__,
+        "model_revision": MODEL_REVISION,
         "records": p.records,
         "parameters": p.study.parameters,
         "configurations": list(p.study.spec.configurations),
@@ -334,6 +335,8 @@ def claim(store: ResultStore, p: Plan, tables: list, force: bool) -> str:
         raise InputError(f"holds the table of study {name!r} ({file}), not of study {p.study.name!r} "
                          f"({p.study.path}): {hint}", str(store.dir), param="out")
     runs = {u for _, t in rows for u in t.column("unit_id").to_pylist()}
+    if old.get("model_revision", 1) != MODEL_REVISION and file == str(p.study.path):
+        return tid  # the same study run by an older solver: every row runs again (reconcile drops the old)
     if not runs & set(p.study_templates):
         raise InputError(f"holds a table of study {name!r} ({file}) and none of its {len(runs)} runs is one of "
                          f"{p.study.path} (other records, solver or fixed values?): {hint}", str(store.dir), param="out")
