@@ -26,4 +26,4 @@ def test_a_table_of_an_older_revision_runs_again(tmp_path, monkeypatch):
     assert "21 ran, 0 reused" in proc.stdout + proc.stderr
     table = pd.read_parquet(out)
     assert not set(table.unit_id) & old_ids
-    assert len(table) == 24 and not table.unit_id.duplicated().any() and (table.status == "ok").all()
+    assert len(table) == 24 and not table.duplicated(["case_index", "configuration"]).any() and (table.status == "ok").all()
