@@ -202,8 +202,8 @@ def linear_rows_table(runs: Mapping[str, StudyRun]) -> Table:
 #: The paper and the closest related work (the OCR copy of the paper has no journal or author line).
 CITATION = ("The paper: \"Seismic response of rotating machines-structure-RFBI systems\", John Wiley & Sons, "
             "2000 (its copyright line; the copy this project works from has no journal or author line). Closely "
-            "related: the 1998 Oregon State University thesis \"Seismic Protection of Flexible Rotating Machines "
-            "Using Base Isolators\", which compares the R-FBI with laminated rubber bearings.")
+            "related: Wen-Chyi Su's 1998 Oregon State University PhD thesis \"Seismic Protection of Flexible "
+            "Rotating Machines Using Base Isolators\" (advisor Solomon C. S. Yim), which compares the R-FBI with laminated rubber bearings.")
 
 RULES = ("How the verdicts are reached: each finding has one criterion (`rfbi_cli/report/findings/criteria.py`), "
          "written before the results were read, with a minimum effect size (\"raises\" or \"exceeds\" means at "
