@@ -52,7 +52,7 @@ FAST = {"reassoc", "contract"}
 def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm, Cmr, Cmi, Du, off, Ssel, Sm, Su,
             absS, maxS, eta, peak, ptime, qrows, absB, maxB, jx, jy, jpeak, jtime, normal_idx, min_normal,
             lim_idx, lim_val, last_y, stop, xtol_rel, quiet, floor, cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u,
-            cand_eta, ncand):  # pragma: no cover - compiled
+            cand_eta, ncand, ev_y, ev_eta):  # pragma: no cover - compiled
     """Advance from ``t0`` (in interval ``k0``) towards ``t[k1]``; returns ``(code, k)``.
 
     A *segment* is the part of an interval in one phase: the whole interval (the cached
@@ -71,7 +71,9 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
     segment's start, the sample index, the switching row and the bracket ``[lo, hi]``
     (``quiet``: the first sub-interval after an event that left the phases as they were,
     a marginal case, is checked at its sample only)
-    (segment times) of its first sign change; the samples before it are taken. A reported
+    (segment times) of its first sign change, and ``stop[5]`` the event's segment time
+    (:func:`locate_root`) with the left limit there: the reduced modal state ``ev_eta`` and
+    the outputs ``ev_y``; the samples before it are taken. A reported
     quantity (``qrows``: the refined channels, then the journals as x, y pairs in ``jx``,
     ``jy``) whose bound could beat its peak is a *candidate*: its quantity index, interval,
     segment start, bracket, upper bound and the segment's start state are stored
@@ -238,6 +240,15 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                 stop[2] = best_row
                 stop[3] = best_lo
                 stop[4] = best_hi
+                # the event located (:func:`locate_root`), its left limit: ``ev_eta``, ``ev_y``
+                uu, ss = np.array([u0x, u0y, 1.0]), np.array([sx, sy, 0.0])
+                tau_e = locate_root(best_lo, best_hi, xtol, lam, e0, c0, c1, Sm[best_row], Su[best_row],
+                                    So[best_row], uu, ss)
+                stop[5] = tau_e
+                _state_at(tau_e, lam, e0, c0, c1, ev_eta)
+                ue = np.array([u0x + sx * tau_e, u0y + sy * tau_e, 1.0])
+                for o in range(n_out):
+                    ev_y[o] = _row_split(ev_eta, Cmr[o], Cmi[o], Du[o], off[o], ue)
                 # the sub-interval up to the event, within [ta, best_hi]: a candidate where it could
                 # beat a peak (the caller cuts its bracket at the event)
                 _state_at(best_hi, lam, e0, c0, c1, eta_hi)
@@ -447,6 +458,59 @@ def bracket_root(lo, hi, xtol, lam, e0, c0, c1, sm, su, so, u0, slope):  # pragm
     if fb >= 0.0:
         return hi
     return brent_root(lo, hi, fa, fb, xtol, lam, e0, c0, c1, sm, su, so, u0, slope)
+
+
+@njit(cache=True, nogil=True)
+def locate_root(lo, hi, tol, lam, e0, c0, c1, sm, su, so, u0, slope):  # pragma: no cover - compiled
+    """The event time in ``(lo, hi]`` where :func:`switch_at` turns negative (the bracket of
+    :func:`first_negative`), on the violated side of the root (``g <= 0`` there); ``tol``
+    the absolute time tolerance. The algorithm of
+    :meth:`rfbi_cli.solve.exact.events.EventHandling.locate`, step for step."""
+    g_lo = switch_at(lo, lam, e0, c0, c1, sm, su, so, u0, slope)
+    if g_lo <= 0.0:
+        # a function that starts at zero (a slip that just began): step back from hi
+        x = hi
+        found = False
+        for _ in range(60):
+            x = lo + 0.5 * (x - lo)
+            g_lo = switch_at(x, lam, e0, c0, c1, sm, su, so, u0, slope)
+            if g_lo > 0.0:
+                found = True
+                break
+        if not found:
+            return hi if lo == 0.0 and hi <= 1e-12 else lo + 1e-3 * (hi - lo)
+        lo = x
+    g_hi = switch_at(hi, lam, e0, c0, c1, sm, su, so, u0, slope)
+    x = lo if g_hi > 0.0 else brent_root(lo, hi, g_lo, g_hi, tol, lam, e0, c0, c1, sm, su, so, u0, slope)
+    while switch_at(x, lam, e0, c0, c1, sm, su, so, u0, slope) > 0.0 and x < hi:
+        x = min(hi, x + tol)
+    return x
+
+
+@njit(cache=True, nogil=True)
+def take_point(y, t, peak, ptime, jx, jy, jpeak, jtime, lim_idx, lim_val):  # pragma: no cover - compiled
+    """One sample ``y`` at time ``t`` into the peaks (the single-column case of
+    :meth:`rfbi_cli.solve.base.PeakTracker.update`, with journal limits ``lim_idx``,
+    ``lim_val``). Returns False where the sample is beyond a limit or not finite (it is
+    not taken; the tracker then stops)."""
+    if lim_idx.shape[0] > 0:
+        for o in range(y.shape[0]):
+            if not np.isfinite(y[o]):
+                return False
+        for q in range(lim_idx.shape[0]):
+            if abs(y[lim_idx[q, 0]]) > lim_val[q] or abs(y[lim_idx[q, 1]]) > lim_val[q]:
+                return False
+    for o in range(y.shape[0]):
+        a = abs(y[o])
+        if a > peak[o]:
+            peak[o] = a
+            ptime[o] = t
+    for q in range(jx.shape[0]):
+        r = np.hypot(y[jx[q]], y[jy[q]])
+        if r > jpeak[q]:
+            jpeak[q] = r
+            jtime[q] = t
+    return True
 
 
 @njit(cache=True, nogil=True)
@@ -686,9 +750,13 @@ def warm_up() -> None:
             r2, r2, np.zeros((1, 3)), np.zeros(1), np.zeros((0, 1)), np.zeros((0, 1), dtype=np.complex128),
             np.zeros((0, 3)), np.zeros((0, 1)), np.zeros(0), c.copy(), np.zeros(1), np.zeros(1), i0,
             np.zeros((0, 1)), np.zeros(0), i0, i0, np.zeros(0), np.zeros(0), i0, np.zeros(0),
-            np.zeros((0, 2), dtype=np.int64), np.zeros(0), np.zeros(1), np.zeros(5), 1e-9, False, np.zeros(0),
+            np.zeros((0, 2), dtype=np.int64), np.zeros(0), np.zeros(1), np.zeros(6), 1e-9, False, np.zeros(0),
             np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int64), np.zeros(cap), np.zeros(cap), np.zeros(cap),
-            np.zeros(cap), np.zeros((cap, 1), dtype=np.complex128), np.zeros(1, dtype=np.int64))
+            np.zeros(cap), np.zeros((cap, 1), dtype=np.complex128), np.zeros(1, dtype=np.int64), np.zeros(1),
+            np.zeros(1, dtype=np.complex128))
+    locate_root(0.0, 1.0, 1e-9, c + 1j, c, c, c, c, r3, 0.0, r3, r3)
+    take_point(np.zeros(2), 0.0, np.zeros(2), np.zeros(2), i0, i0, np.zeros(0), np.zeros(0),
+               np.zeros((0, 2), dtype=np.int64), np.zeros(0))
     switch_at(0.5, c + 1j, c, c, c, c, r3, 0.0, r3, r3)
     brent_root(0.0, 1.0, -1.0, 1.0, 1e-9, c + 1j, c, c, c, c, r3, 0.0, r3, r3)
     sample(np.array([0.5]), c + 1j, c, c, c, z2, np.zeros((1, 3)), np.zeros(1), r3, r3)

@@ -1,12 +1,12 @@
 """The compiled march of an exact run: :func:`..kernels.advance` from an instant to the
-next event or the end of a block of intervals, and the event it stopped at."""
+next event (located in the kernel, with its left limit) or the end of a block of
+intervals, and the phase change at the event it stopped at."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from .bounds import mode_factors
-from .modal import segment_taus
 from .segment import DIVERGED, EVENT, IRREGULAR, Segment
 
 
@@ -44,14 +44,16 @@ class CompiledMarch:
         eta = np.ascontiguousarray(self.eta[m.red])
         mins = np.array([self.min_normal[n] for n in self.iso_names])
         last = self.last_Y.copy()
-        stop = np.zeros(5)
+        stop = np.zeros(6)
+        ev_y = np.empty(len(self.names))
+        ev_eta = np.empty(mr, dtype=complex)
         from ..kernels import advance
 
         code, kr = advance(k, t0, k_stop, t, ax, ay, h, *factors, self.fgrid(m, h, n_sub), m.lam[m.red], m.Bm_red,
                            m.Cm_red_re, m.Cm_red_im, m.Du, self.off, self.ssel(self.key), Sm, Su, absS, maxS,
                            eta, self.tracker.peak, self.tracker.time, self._qrows, absB, maxB, self._jx, self._jy,
                            self.tracker.journal_peak, self.tracker.journal_time, self._normal_idx, mins,
-                           self._lim_idx, self._lim_val, last, stop, self.opts.tolerance, self.quiet, self.floor, *cand)
+                           self._lim_idx, self._lim_val, last, stop, self.opts.tolerance, self.quiet, self.floor, *cand, ev_y, ev_eta)
         self.quiet = False
         done = kr
         self.steps += done - k
@@ -59,8 +61,8 @@ class CompiledMarch:
             self.min_normal[name] = float(v)
         tau_e = None
         eta_full = m.expand(eta)
-        if code == EVENT:  # the event first: it cuts the candidates' brackets that reach past it
-            seg_e, row, tau_e = self.locate_in_segment(kr, h, n_sub, stop, eta_full)
+        if code == EVENT:  # located in the kernel: it cuts the candidates' brackets that reach past it
+            tau_e = float(stop[5])
         self.collect(cand, m, h, exc, tau_e, kr, float(stop[0]))
         if done > k or (code in (EVENT, DIVERGED) and float(stop[0]) != t0):
             self.eta = eta_full
@@ -68,7 +70,11 @@ class CompiledMarch:
             self.last_Y = last
         if code == EVENT:
             self.steps += 1
-            self.switch(seg_e, row, tau_e)
+            t_s = float(stop[0])
+            u_k, slope = self._inputs(kr, h)
+            u_e = (u_k + slope * (t_s - float(t[kr]))) + slope * tau_e
+            self.take_point(t_s + tau_e, ev_y)  # the left limit
+            self.after_event(int(stop[2]), m.expand(ev_eta), t_s + tau_e, u_e)
             if float(t[kr]) + h - self.t <= 1e-12 * h:
                 self.t = float(t[kr + 1])
         return code, kr
@@ -92,18 +98,3 @@ class CompiledMarch:
             if tau_e is not None and kk == k_e and ts == ts_e:
                 hi = min(hi, tau_e)
             self.candidates[int(cq[c])].append((float(cu[c]), seg, float(clo[c]), hi))
-
-    def locate_in_segment(self, k: int, h: float, n_sub: int, stop: np.ndarray, eta0: np.ndarray) -> tuple:
-        """The event the compiled loop stopped at: in the segment of interval ``k`` that starts
-        at ``stop[0]`` (modal state ``eta0``), switching function ``stop[2]`` has its first
-        sign change in ``[stop[3], stop[4]]``, before sample ``stop[1]``. Returns the
-        segment, the row and the event's segment time."""
-        m, key, off = self.m, self.key, self.off
-        t0 = float(stop[0])
-        t_k = float(self.exc.t[k])
-        u_k, slope = self._inputs(k, h)
-        u0 = u_k + slope * (t0 - t_k)
-        seg = Segment.at(m, key, t0, eta0, u0, slope, off)
-        tau = segment_taus(t_k, h, n_sub, t0)
-        row = int(stop[2])
-        return seg, row, self.locate(seg, row, float(stop[3]), float(stop[4]), float(tau[-1]))

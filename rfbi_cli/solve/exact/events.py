@@ -118,14 +118,21 @@ class EventHandling:
             eta_e = m.eta_at(eta0, b0, b1, tau_e)[:, 0]
             Y_e = m.outputs(eta_e[:, None], u_e[:, None], off)
         self.take(seg, np.array([tau_e]), Y_e)
-        st = self.state_from(m, eta_e, t0 + tau_e, State(t0, self.z, self.z))
+        self.after_event(row, eta_e, t0 + tau_e, u_e)
+
+    def after_event(self, row: int, eta_e: np.ndarray, t_e: float, u_e: np.ndarray) -> None:
+        """After the left limit at an event of the current phase (its modal state ``eta_e``
+        at time ``t_e``, inputs ``u_e``, switching function ``row``): the new phases, the
+        right limit."""
+        m, key = self.m, self.key
+        st = self.state_from(m, eta_e, t_e, State(t_e, self.z, self.z))
         new_key, st = self.resolve(key, st, u_e, self.switch_rows(key)[row])
         # a marginal event that leaves the phases as they were: the next sub-interval is checked
         # at its sample only (else the same rounding-level sign change is found again at once)
         self.quiet = new_key == key
         self.events += 1
         self.enter(new_key, st, u_e)
-        self.last_Y = self.offer_point(self.m, st, u_e)  # the right limit
+        self.last_Y = self.offer_point(self.m, st, self.y_entry)  # the right limit
 
     def resolve(self, key: tuple[int, ...], st: State, u: np.ndarray,
                 event: tuple[int, str] | None) -> tuple[tuple[int, ...], State]:
@@ -182,6 +189,11 @@ class EventHandling:
             st.v[self.sys.isolator_dofs[j]] = 0.0
 
     def force_and_normal(self, key: tuple[int, ...], j: int, st: State, u: np.ndarray) -> tuple[float, float]:
-        Y = self.outputs_now(key, st, u)
-        i_force, i_normal = self._force_normal_idx[j]
-        return float(Y[i_force]), float(Y[i_normal])
+        """The force that holding isolator ``j`` needs and its normal force, in phases ``key``
+        (the two output rows of :meth:`force_maps` alone)."""
+        free, Cx, Du, Cs, stuck = self.force_maps(key)
+        r = slice(2 * j, 2 * j + 2)
+        y = Cx[r] @ np.concatenate([st.z[free], st.v[free]]) + Du[r] @ u
+        if len(stuck):
+            y += Cs[r] @ st.z[stuck]
+        return float(y[0]), float(y[1])

@@ -63,8 +63,33 @@ class PeakCapture:
                 hi = float(tau[j]) if cut is None else min(float(tau[j]), cut)
                 self.candidates[q].append((float(U[j]), seg, float(tau_a[j]), hi))
 
-    def offer_point(self, m, st: State, u: np.ndarray) -> np.ndarray:
-        Y = self.outputs_now(m.key, st, u)[:, None]
+    def take_point(self, t: float, y: np.ndarray) -> None:
+        """One sample of the current phase (no history) into the peaks and the normal-force
+        minima: :meth:`take` for a single instant, in compiled code."""
+        self.peaks_point(t, y)
+        for name, i in zip(self.iso_names, self._normal_idx):
+            if y[i] < self.min_normal[name]:
+                self.min_normal[name] = float(y[i])
+
+    def peaks_point(self, t: float, y: np.ndarray) -> None:
+        """One sample into the peak tracker (:func:`~rfbi_cli.solve.kernels.take_point`: the
+        tracker's update for a single instant, which stops it at a sample beyond the limits)."""
+        tr = self.tracker
+        if tr.stopped:
+            return
+        from ..kernels import take_point
+
+        if not take_point(y, t, tr.peak, tr.time, self._jx, self._jy, tr.journal_peak, tr.journal_time,
+                          self._lim_idx, self._lim_val):
+            tr.stopped = True
+
+    def offer_point(self, m, st: State, y: np.ndarray) -> np.ndarray:
+        """The outputs ``y`` of phase ``m`` at the full state ``st`` into the peaks and the
+        history; returns them."""
+        Y = y[:, None]
+        if self.history is None and self.opts.compiled:
+            self.peaks_point(st.t, Y[:, 0])
+            return Y[:, 0]
         self.tracker.update(np.array([st.t]), Y)
         if self.history is not None:
             self.history.add(np.array([st.t]), Y, m.key)

@@ -54,6 +54,8 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         self._lim_idx = np.array([[ix, iy] for ix, iy, _ in self.limits], dtype=np.int64).reshape(-1, 2)
         self._lim_val = np.array([lim for _, _, lim in self.limits], dtype=float)
         self.energy = EnergyAccount(system) if self.opts.energy else NoEnergy()
+        self.y_entry = np.zeros(len(self.names))  # the outputs at the last entry into a phase (:meth:`enter`)
+        self._force_maps: dict[tuple[int, ...], tuple] = {}
 
     def mp(self, key: tuple[int, ...]) -> ModalPhase:
         if key not in self.modal:
@@ -87,6 +89,16 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
             y += Cs @ st.z[stuck]
         return y
 
+    def force_maps(self, key: tuple[int, ...]) -> tuple:
+        """:meth:`direct_maps` on the rows ``stick_force``, ``normal`` of every isolator in turn
+        (cached): what the phase resolution reads."""
+        if key not in self._force_maps:
+            free, Cx, Du, Cs, stuck = self.direct_maps(key)
+            rows = np.array([i for pair in self._force_normal_idx for i in pair], dtype=int)
+            self._force_maps[key] = (free, np.ascontiguousarray(Cx[rows]), np.ascontiguousarray(Du[rows]),
+                                     np.ascontiguousarray(Cs[rows]), stuck)
+        return self._force_maps[key]
+
     def direct_maps(self, key: tuple[int, ...]) -> tuple:
         """(free DOFs, Cx, Du, Cs, stuck DOFs) of a phase (cached)."""
         if key not in self._direct:
@@ -111,9 +123,10 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         self.off = self.offset(m, st)
         self.t = st.t
         S = self.ssel(key)
+        self.y_entry = self.outputs_now(key, st, u)  # the outputs there, for the right limit's peaks
         if len(S):
             y_modal = m.outputs(self.eta[:, None], u[:, None], self.off)[:, 0]
-            self.floor = FLOOR_SAFETY * np.abs(S @ (y_modal - self.outputs_now(key, st, u)))
+            self.floor = FLOOR_SAFETY * np.abs(S @ (y_modal - self.y_entry))
         else:
             self.floor = np.zeros(0)
 
@@ -129,7 +142,7 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         u_start = exc.input_at(exc.t[0])
         key, st = self.resolve(key, st, u_start, None)
         self.enter(key, st, u_start)
-        self.last_Y = self.offer_point(self.m, st, u_start)
+        self.last_Y = self.offer_point(self.m, st, self.y_entry)
 
     def _march(self) -> None:
         """The input intervals in turn: in compiled code up to the next event where it can."""
