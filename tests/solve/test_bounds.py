@@ -173,3 +173,48 @@ def test_of_two_overlapping_brackets_the_earlier_root_is_the_event():
     sets = ["solver.rotor_modes=full", "building.period=0.4", "isolators.machine.mu=0.1",
             "isolators.building.mu=0.1", "excitation.duration=2.2"]
     check_sampling_independent(sets, "rotor-rfbi-structure-rfbi", (4, 40))
+
+
+def event_sequence(monkeypatch, sets, configuration, compiled):
+    """A run and its events in order: (time, phases before, switching row, phases after),
+    recorded at :meth:`~rfbi_cli.solve.exact.events.EventHandling.after_event`, which both
+    paths call once per event (the compiled one with the event located in the kernel)."""
+    from rfbi_cli.solve.exact import ExactRun
+
+    seen = []
+    original = ExactRun.after_event
+
+    def spy(self, row, eta_e, t_e, u_e):
+        before = self.key
+        original(self, row, eta_e, t_e, u_e)
+        seen.append((t_e, before, row, self.key))
+
+    monkeypatch.setattr(ExactRun, "after_event", spy)
+    res = solve(sets, configuration, compiled=compiled)
+    monkeypatch.undo()
+    return res, seen
+
+
+@pytest.mark.parametrize("sets,configuration,n_events", [
+    # the default case: two of its short slips lie between samples (the bounds find them)
+    ([], "rotor-rfbi-structure", 199),
+    # the friction study's run with the most events
+    (["building.period=0.1", "isolators.machine.mu=0.05", "isolators.building.mu=0.05"],
+     "rotor-rfbi-structure-rfbi", 487),
+])
+def test_compiled_event_path_equals_the_python_one_event_by_event(monkeypatch, sets, configuration, n_events):
+    """The event located in the kernel (and its left limit, the peaks of one instant taken
+    there) against the numpy path: the same events in the same order, each between the
+    same phases by the same switching function at the same time (to the location
+    tolerance), and the same peaks to 1e-9."""
+    fast, ev_fast = event_sequence(monkeypatch, sets, configuration, True)
+    slow, ev_slow = event_sequence(monkeypatch, sets, configuration, False)
+    assert fast.status == slow.status == "ok"
+    assert len(ev_fast) == len(ev_slow) == fast.events == slow.events == n_events
+    assert [e[1:] for e in ev_fast] == [e[1:] for e in ev_slow]
+    # the two paths round the closed form differently: near a slip's end the velocity's zero is
+    # flat and its time moves by up to 2e-10 s (of a 20 s run)
+    assert np.allclose([e[0] for e in ev_fast], [e[0] for e in ev_slow], rtol=0.0, atol=1e-9)
+    for name, (v, _) in slow.peaks.items():
+        assert fast.peaks[name][0] == pytest.approx(v, rel=1e-9, abs=1e-15), name
+    assert slow.min_normal == pytest.approx(fast.min_normal, rel=1e-9)
