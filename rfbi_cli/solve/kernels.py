@@ -3,8 +3,9 @@
 :func:`advance` marches the modal closed form of one phase across input intervals,
 sampling every output on the sub-grid, keeping the peaks (and where they were), the
 normal-force minima, and watching the switching functions; it stops at the first
-interval in which a switching function turns negative, leaving that interval to the
-Python code that locates the event and changes the phase; the run then goes on from
+sign change of a switching function, locates the event (:func:`locate_root`) and
+evaluates its left limit, leaving the phase change to the Python code
+(:mod:`.exact.events`); the run then goes on from
 the event's time, inside the interval, in compiled code again. Conjugate modes are carried
 once (their outputs are twice the real part), so the loop runs over about half the modes.
 """

@@ -25,8 +25,8 @@ cached by phase and step length (and, through ``shared_phases``, across cases wi
 same phase matrices); a phase that is only tried at an event is not diagonalised (its
 outputs come from its real output maps). The sampling runs in compiled code
 (:mod:`..kernels`, on one mode of each conjugate pair), from any instant inside an input
-interval to the next event; here the event is located (compiled Brent), the phases
-resolved and the new phase entered. ``SolverOptions(compiled=False)`` runs the same
+interval to the next event, which it also locates (compiled Brent) and evaluates (its
+left limit); here the phases are resolved and the new phase entered. ``SolverOptions(compiled=False)`` runs the same
 algorithm in numpy alone (it is also the path for histories and the energy account); a
 test holds the two equal.
 

@@ -36,31 +36,15 @@ class EventHandling:
         of :func:`~rfbi_cli.solve.kernels.first_negative`); ``span`` is the segment's length.
 
         The function is evaluated in closed form on the reduced modes (one of each
-        conjugate pair). The time returned is on the violated side of the root (g <= 0
-        there), so the phase change it triggers never depends on a tolerance in the
-        force comparison.
+        conjugate pair) by :func:`~rfbi_cli.solve.kernels.locate_root`, which the compiled
+        loop calls itself: Brent's method, the time returned on the violated side of the
+        root (g <= 0 there), so the phase change it triggers never depends on a tolerance
+        in the force comparison; a function that starts at zero (a slip that just began) is
+        stepped back from ``hi`` first.
         """
-        g, args = self.switching_function(seg, row)
-        from ..kernels import brent_root
+        from ..kernels import locate_root
 
-        g_lo = g(lo)
-        if g_lo <= 0.0:
-            # a function that starts at zero (a slip that just began): step back from hi
-            x = hi
-            for _ in range(60):
-                x = lo + 0.5 * (x - lo)
-                g_lo = g(x)
-                if g_lo > 0.0:
-                    break
-            else:
-                return hi if lo == 0.0 and hi <= 1e-12 else lo + 1e-3 * (hi - lo)
-            lo = x
-        tol = max(self.opts.tolerance * span, 1e-15)
-        g_hi = g(hi)
-        x = lo if g_hi > 0.0 else float(brent_root(lo, hi, g_lo, g_hi, tol, *args))
-        while g(x) > 0.0 and x < hi:
-            x = min(hi, x + tol)
-        return x
+        return float(locate_root(lo, hi, max(self.opts.tolerance * span, 1e-15), *self.switching_function(seg, row)[1]))
 
     def switching_function(self, seg: Segment, row: int):
         """Switching function ``row`` of a segment as a function of segment time, and the
