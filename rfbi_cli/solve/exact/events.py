@@ -36,31 +36,15 @@ class EventHandling:
         of :func:`~rfbi_cli.solve.kernels.first_negative`); ``span`` is the segment's length.
 
         The function is evaluated in closed form on the reduced modes (one of each
-        conjugate pair). The time returned is on the violated side of the root (g <= 0
-        there), so the phase change it triggers never depends on a tolerance in the
-        force comparison.
+        conjugate pair) by :func:`~rfbi_cli.solve.kernels.locate_root`, which the compiled
+        loop calls itself: Brent's method, the time returned on the violated side of the
+        root (g <= 0 there), so the phase change it triggers never depends on a tolerance
+        in the force comparison; a function that starts at zero (a slip that just began) is
+        stepped back from ``hi`` first.
         """
-        g, args = self.switching_function(seg, row)
-        from ..kernels import brent_root
+        from ..kernels import locate_root
 
-        g_lo = g(lo)
-        if g_lo <= 0.0:
-            # a function that starts at zero (a slip that just began): step back from hi
-            x = hi
-            for _ in range(60):
-                x = lo + 0.5 * (x - lo)
-                g_lo = g(x)
-                if g_lo > 0.0:
-                    break
-            else:
-                return hi if lo == 0.0 and hi <= 1e-12 else lo + 1e-3 * (hi - lo)
-            lo = x
-        tol = max(self.opts.tolerance * span, 1e-15)
-        g_hi = g(hi)
-        x = lo if g_hi > 0.0 else float(brent_root(lo, hi, g_lo, g_hi, tol, *args))
-        while g(x) > 0.0 and x < hi:
-            x = min(hi, x + tol)
-        return x
+        return float(locate_root(lo, hi, max(self.opts.tolerance * span, 1e-15), *self.switching_function(seg, row)[1]))
 
     def switching_function(self, seg: Segment, row: int):
         """Switching function ``row`` of a segment as a function of segment time, and the
@@ -118,14 +102,21 @@ class EventHandling:
             eta_e = m.eta_at(eta0, b0, b1, tau_e)[:, 0]
             Y_e = m.outputs(eta_e[:, None], u_e[:, None], off)
         self.take(seg, np.array([tau_e]), Y_e)
-        st = self.state_from(m, eta_e, t0 + tau_e, State(t0, self.z, self.z))
+        self.after_event(row, eta_e, t0 + tau_e, u_e)
+
+    def after_event(self, row: int, eta_e: np.ndarray, t_e: float, u_e: np.ndarray) -> None:
+        """After the left limit at an event of the current phase (its modal state ``eta_e``
+        at time ``t_e``, inputs ``u_e``, switching function ``row``): the new phases, the
+        right limit."""
+        m, key = self.m, self.key
+        st = self.state_from(m, eta_e, t_e, State(t_e, self.z, self.z))
         new_key, st = self.resolve(key, st, u_e, self.switch_rows(key)[row])
         # a marginal event that leaves the phases as they were: the next sub-interval is checked
         # at its sample only (else the same rounding-level sign change is found again at once)
         self.quiet = new_key == key
         self.events += 1
         self.enter(new_key, st, u_e)
-        self.last_Y = self.offer_point(self.m, st, u_e)  # the right limit
+        self.last_Y = self.offer_point(self.m, st, self.y_entry)  # the right limit
 
     def resolve(self, key: tuple[int, ...], st: State, u: np.ndarray,
                 event: tuple[int, str] | None) -> tuple[tuple[int, ...], State]:
@@ -186,6 +177,11 @@ class EventHandling:
             st.v[self.sys.isolator_dofs[j]] = 0.0
 
     def force_and_normal(self, key: tuple[int, ...], j: int, st: State, u: np.ndarray) -> tuple[float, float]:
-        Y = self.outputs_now(key, st, u)
-        i_force, i_normal = self._force_normal_idx[j]
-        return float(Y[i_force]), float(Y[i_normal])
+        """The force that holding isolator ``j`` needs and its normal force, in phases ``key``
+        (the two output rows of :meth:`force_maps` alone)."""
+        free, Cx, Du, Cs, stuck = self.force_maps(key)
+        r = slice(2 * j, 2 * j + 2)
+        y = Cx[r] @ np.concatenate([st.z[free], st.v[free]]) + Du[r] @ u
+        if len(stuck):
+            y += Cs[r] @ st.z[stuck]
+        return float(y[0]), float(y[1])
