@@ -9,7 +9,8 @@ by at most 2.7e-6 relative, no event count changed), the acceleration columns to
 unit into their names and four stability and contact columns were added; and once more when
 the exact solver's bounds between samples replaced its sampling (issue 12: two short slips of
 `rotor-rfbi-structure` found, 15 -> 17 events; the journal ratio up to 1.2e-3 relative, every
-other peak within 1e-9) and the per-disk and per-bearing columns were added. Every value must
+other peak within 1e-9) and the per-disk and per-bearing columns were added; and in the last bits (7e-11 relative, the
+same events) when the event was located in the compiled kernel. Every value must
 come back bit-identical: the table's
 columns, their order and dtypes, every float to the last bit, and the text ``rfbi run``
 prints. Only wall times (and the package version) may differ.
@@ -72,7 +73,7 @@ def _numbers_digest() -> str:
 
 
 #: The golden numbers of each model revision (rfbi_cli.study.ids.MODEL_REVISION).
-GOLDEN_NUMBERS = {2: "837965da1de8d8d3502748853ea75e453a1dc4618bf03e4fb7be89c4726d13ad"}
+GOLDEN_NUMBERS = {2: "837965da1de8d8d3502748853ea75e453a1dc4618bf03e4fb7be89c4726d13ad", 3: "e0e588f71ac024c8b02a895e29adc75446391a26fa7fc03a3a02f324e81a8871"}
 
 
 def test_the_golden_numbers_belong_to_the_model_revision():

@@ -18,9 +18,10 @@ from ..model.system import CONFIGURATIONS, ISOLATOR_NAMES
 #: Bump when a change of the physics or the solvers makes old results stale: it is part of every
 #: run's id, so a results directory resumed after the change runs its rows again instead of
 #: mixing old rows with new ones. 1: up to the reduced rotor basis; 2: the reduced basis by
-#: default and the exact solver's bounds between samples (issue 12). ``tests/test_golden.py``
+#: default and the exact solver's bounds between samples (issue 12); 3: the event located in the
+#: compiled kernel (peaks within 1e-10 of revision 2, the same events). ``tests/test_golden.py``
 #: pins the golden table's numbers to this revision: new numbers need a new revision.
-MODEL_REVISION = 2
+MODEL_REVISION = 3
 
 
 def case_id(case: dict[str, Any]) -> str:
