@@ -254,6 +254,45 @@ def main() -> None:
         raise
 
 
+def console_main() -> None:
+    """The ``rfbi`` command and ``python -m rfbi_cli``: :func:`main`, then an exit that skips
+    the C++ libraries' teardown.
+
+    pyarrow's native thread pools can abort the interpreter's final teardown ("terminate
+    called without an active exception", SIGABRT: apache/arrow#34314), turning a finished
+    command's exit code (0, or 2 for bad input) into -6 now and then. So once the command has
+    ended, this runs what Python itself would (the threads' and the ``atexit`` handlers: Dask,
+    multiprocessing, temporary files), flushes the standard streams and leaves with
+    ``os._exit``. :func:`main` itself still raises ``SystemExit``, for callers in-process.
+    """
+    import os
+    import threading
+    import traceback
+
+    try:
+        main()
+        code = 0
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        if isinstance(exc.code, str):
+            print(exc.code, file=sys.stderr)
+    except BaseException:  # noqa: BLE001 - a bug: its traceback, exit 1, as Python does
+        traceback.print_exc()
+        code = 1
+    try:
+        threading._shutdown()  # type: ignore[attr-defined]  # (what finalisation does first)
+        import atexit
+
+        atexit._run_exitfuncs()
+    finally:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(code)
+
+
 def _usage_errors() -> tuple[type, ...]:
     """click's exception classes: typer >= 0.2x vendors click (``typer._click``), older
     versions use the click package; either may be the one raising."""
