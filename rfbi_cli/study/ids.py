@@ -67,8 +67,11 @@ def effective_config(cfg: Config, configuration: str) -> dict[str, Any]:
     for name, present in zip(ISOLATOR_NAMES, CONFIGURATIONS[configuration]):
         if not present:
             dump["isolators"][name] = defaults[name]
-    dump["solver"].pop("output_dt", None)
-    dump.pop("spectra", None)  # computed from the run: it does not change it
+    for section in LEFT_OUT:
+        dump.pop(section, None)
+    for section, fields in DROPPED.items():
+        for name in fields:
+            dump[section].pop(name, None)
     for name in [n for n, v in dump["solver"].items() if _omitted("Solver", n, v)]:  # (:data:`OMITTED`)
         dump["solver"].pop(name)
     return dump
@@ -85,6 +88,12 @@ def unit_id(configuration: str, effective: dict[str, Any], records: dict[str, st
     return digest({"configuration": configuration, "config": effective, "records": records,
                    "revision": MODEL_REVISION})
 
+
+#: Config sections a run's id leaves out: computed from a run's output, they do not change it.
+LEFT_OUT: tuple[str, ...] = ("spectra",)
+#: Fields a run's id leaves out whatever their value, per section (how densely a run's
+#: history is written does not change its result).
+DROPPED: dict[str, tuple[str, ...]] = {"solver": ("output_dt",)}
 
 #: Fields that a run's id leaves out at these values (model name, field) -> test: the JSON
 #: dump of the config leaves out a zero taper (``Excitation``), and :func:`effective_config`
@@ -153,7 +162,7 @@ class UnitIds:
 
         names = self._names.get(type(cfg))
         if names is None:  # the sections in key order, isolators apart, the floor spectra left out
-            names = self._names[type(cfg)] = sorted(n for n in type(cfg).model_fields if n != "spectra")
+            names = self._names[type(cfg)] = sorted(n for n in type(cfg).model_fields if n not in LEFT_OUT)
         rkey = tuple(sorted(records.items()))
         tail = self._tails.get(rkey)
         if tail is None:
@@ -163,7 +172,7 @@ class UnitIds:
             if name == "isolators":
                 parts.append(None)
             else:
-                parts.append(f'"{name}":{self._canon(getattr(cfg, name), ("output_dt",) if name == "solver" else ())}')
+                parts.append(f'"{name}":{self._canon(getattr(cfg, name), DROPPED.get(name, ()))}')
         at = parts.index(None)
         left = '{"config":{' + ",".join(parts[:at]) + (',"isolators":' if at else '"isolators":')
         right = "".join("," + p for p in parts[at + 1:]) + "}"
