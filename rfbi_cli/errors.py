@@ -88,6 +88,7 @@ OPTION_NAMES: dict[str, str] = {
     "shard": "--shard",
     "spectra": "--spectra",
     "stat": "--stat",
+    "suite": "--suite",
     "shard_dirs": "SHARD_DIRS",
     "summary_json": "--summary-json",
     "value": "--value",

@@ -140,6 +140,39 @@ def _spectra_settings(cfg, out: Optional[Path]):
     return spec
 
 
+def _run_suite(cfg, suite: str, confs: list[str], out: Optional[Path], history: Optional[Path],
+               spectra: Optional[Path]) -> None:
+    """``rfbi run --suite``: the case once per record, the peaks and the statistics
+    (:mod:`rfbi_cli.study.suite_case`)."""
+    from ..study.suite_case import load_run_suite, run_suite_case
+
+    for name, value in (("history", history), ("spectra", spectra)):
+        if value is not None:
+            raise InputError("one table per record is a study's: run a study with base: and suite: "
+                             "(docs/ground-motions.md) for histories or floor spectra over a suite", param=name)
+    if cfg.spectra is not None:
+        source, line = cfg.locate("spectra")
+        raise InputError("floor spectra over a suite are a study's (base: and suite:): set no spectra with --suite",
+                         source, "spectra", line)
+    scaled, base_dir = load_run_suite(suite, cfg)
+    for warning in scaled.warnings:
+        typer.echo(f"rfbi: warning: {warning}", err=True)
+    typer.echo(f"{cfg.machine.speed_rpm:g} rpm; T_s = {cfg.building.period:g} s; method {cfg.solver.method}; "
+               f"window from {cfg.excitation.start:g} s, " + (f"{cfg.excitation.duration:g} s" if cfg.excitation.duration else "the whole record"))
+
+    def log(i: int, n: int, name: str) -> None:
+        typer.echo(f"record {i + 1}/{n}: {name}", err=True)
+
+    result = run_suite_case(cfg, scaled, base_dir, confs, log)
+    typer.echo(result.text())
+    if out is not None:
+        from ..io import PUBLIC, write_json
+
+        write_json(out, result.payload(cfg), mode=PUBLIC, newline=False)
+    if result.failed:
+        raise typer.Exit(1)
+
+
 @app.command(short_help="One case: its time response and peaks.")
 def run(
     case: Annotated[Optional[Path], typer.Argument(metavar="CASE", help="Case YAML (a config); more with --config.")] = None,
@@ -154,6 +187,7 @@ def run(
     history: Annotated[Optional[Path], typer.Option(metavar="FILE", help="Write time histories (.parquet or .csv).")] = None,
     output_dt: Annotated[Optional[float], typer.Option(metavar="SECONDS", help="Step of the written histories [s] (solver.output_dt).")] = None,
     spectra: Annotated[Optional[Path], typer.Option(metavar="FILE", help="Write floor response spectra (.parquet or .csv; settings: the config's spectra section, or its defaults).")] = None,
+    suite: Annotated[Optional[str], typer.Option(metavar="FILE|RECORDS", help="Run the case once per record of a suite: a YAML file with a study's suite: section (records, scale, target...), or records as rfbi spectra takes them (library, a folder or glob of .AT2 files; unscaled). Prints each record's peaks and the statistics over the records.")] = None,
 ) -> None:
     """Run one case: the seismic time response and its peaks (docs/model.md section 7).
 
@@ -166,6 +200,8 @@ def run(
           --out peaks.json
       rfbi run --set machine.speed_rpm=2300 --history history.parquet
       rfbi run --set spectra.damping=[0.02,0.05] --spectra floors.csv
+      rfbi run case.yaml --suite my-suite.yaml --out suite-peaks.json
+      rfbi run --suite library --configuration rotor-rfbi-structure
     """
     from ..config import load_config
     from ..case.excitation import make_excitation
@@ -185,8 +221,11 @@ def run(
     check_output_file(out, "out")  # before any work: nothing is computed for nothing
     check_output_file(history, "history", TABLE_SUFFIXES)
     check_output_file(spectra, "spectra", TABLE_SUFFIXES)
-    spec = _spectra_settings(cfg, spectra)
     confs = configuration or list(CONFIGURATIONS)
+    if suite is not None:
+        _run_suite(cfg, suite, confs, out, history, spectra)
+        return
+    spec = _spectra_settings(cfg, spectra)
     base_dir = case.parent if case else None
     exc = make_excitation(cfg, base_dir)
     cases = run_case(cfg, confs, history=history is not None or spec is not None, excitation=exc, base_dir=base_dir)

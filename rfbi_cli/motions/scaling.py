@@ -94,8 +94,9 @@ class ScalingRule:
             raise InputError("expected period > 0 s for the 'sa' rule", key="period")
         if self.rule in ("lsq", "suite"):
             if self.t_lo is None or self.t_hi is None or not 0.0 < self.t_lo < self.t_hi:
-                raise InputError(f"expected 0 < t_lo < t_hi for the {self.rule!r} rule, "
-                                 f"found {self.t_lo}, {self.t_hi}", key="period_range")
+                found = "none" if self.t_lo is None or self.t_hi is None else f"{self.t_lo:g}, {self.t_hi:g}"
+                raise InputError(f"the {self.rule!r} rule needs its period range: expected T_lo, T_hi [s] with "
+                                 f"0 < t_lo < t_hi, found {found}", key="period_range")
         if not 0.0 < self.fraction <= 2.0:
             raise InputError(f"expected 0 < fraction <= 2, found {self.fraction:g}", key="fraction")
 

@@ -202,7 +202,9 @@ def load_suite_of_study(raw: Any, source: str, lines: dict, base_dir: Path, wind
     suite = _records(spec, base_dir, source, lines)
 
     def fail(err: InputError, key: str) -> InputError:
-        return _located(err, source, f"suite.{key}", _line(lines, "suite", key))
+        """The error under ``suite.KEY`` (the library's own key for it not appended twice)."""
+        where = f"{err.source}: " if err.source and err.source not in ("target",) else ""
+        return InputError(f"{where}{err.message}", source, f"suite.{key}", _line(lines, "suite", key))
 
     try:
         target = parse_target(_resolve(spec.target, base_dir)) if spec.target else None
@@ -213,7 +215,7 @@ def load_suite_of_study(raw: Any, source: str, lines: dict, base_dir: Path, wind
         rule = ScalingRule(spec.scale, pga=spec.pga, period=spec.period, t_lo=lo, t_hi=hi, fraction=spec.fraction,
                            damping=spec.damping, bounds=tuple(spec.bounds), clip=spec.clip)
     except InputError as err:
-        raise fail(err, {"period_range": "range"}.get(err.key or "", err.key or "scale")) from None
+        raise fail(err, {"period_range": "range", "rule": "scale"}.get(err.key or "", err.key or "scale")) from None
     try:
         periods = parse_periods(spec.periods)
     except InputError as err:

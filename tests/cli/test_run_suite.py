@@ -1,0 +1,109 @@
+"""``rfbi run --suite``: one case once per record, as real processes; every record's peaks
+equal to running that record alone with its factor, the statistics equal to those computed
+here from the lone runs."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from ..conftest import assert_input_error
+
+CONF = "rotor-rfbi-structure"
+WINDOW = ["--set", "excitation.duration=3", "--configuration", CONF]
+SUITE = """\
+suite:
+  records: [elcentro-ns, RSN77_SFERN_PUL164-hor1]
+  scale: lsq
+  target: asce7:sds=1.0,sd1=0.6,tl=8
+  range: [0.1, 2.0]
+  vertical_scale: 0.5
+"""
+VERTICALS = {"RSN6_IMPVALL.I_I-ELC180-hor1": "RSN6_IMPVALL.I_I-ELC-UP",
+             "RSN77_SFERN_PUL164-hor1": "RSN77_SFERN_PULDWN-up"}
+COMPARED = ("peak_disk_acc_g", "peak_floor_acc_g", "peak_slip_machine_m", "peak_journal_ratio",
+            "peak_disk1_acc_g", "peak_bearing1_force_n", "transitions_machine")
+
+
+@pytest.fixture(scope="module")
+def suite_run(tmp_path_factory):
+    from ..conftest import run_cli
+
+    d = tmp_path_factory.mktemp("suite")
+    (d / "suite.yaml").write_text(SUITE)
+    proc = run_cli("run", *WINDOW, "--suite", str(d / "suite.yaml"), "--out", str(d / "peaks.json"))
+    assert proc.returncode == 0, proc.stderr
+    return d, proc, json.loads((d / "peaks.json").read_text())
+
+
+def test_every_record_equals_its_lone_run_and_the_statistics_are_rfbi_stats(suite_run, cli):
+    d, proc, doc = suite_run
+    records = doc["records"]
+    assert [r["record"] for r in records] == list(VERTICALS)
+    lone = {}
+    for r, meta in zip(records, doc["suite"]["records"]):
+        assert meta["vertical_scale_factor"] == 0.5  # vertical_scale fixes the verticals' factor
+        assert r["scale_factor"] == meta["scale_factor"] and r["scale_factor"] != 1.0
+        out = d / f"{r['record']}.json"
+        alone = cli("run", *WINDOW, "--set", f"excitation.horizontal.record={r['record']}",
+                    "--set", f"excitation.horizontal.scale={r['scale_factor']!r}",
+                    "--set", f"excitation.vertical.record={VERTICALS[r['record']]}",
+                    "--set", "excitation.vertical.scale=0.5", "--out", str(out))
+        assert alone.returncode == 0, alone.stderr
+        lone[r["record"]] = json.loads(out.read_text())["cases"][CONF]
+        assert r["excitation"] == json.loads(out.read_text())["excitation"]
+        for col in COMPARED:
+            assert r["cases"][CONF][col] == lone[r["record"]][col], col
+    assert lone[records[0]["record"]]["peak_slip_machine_m"] > 0  # a response that slides
+    stats = {s["configuration"]: s for s in doc["statistics"]}[CONF]
+    assert stats["records"] == 2
+    for col in COMPARED[:4]:
+        x = np.array([lone[r][col] for r in VERTICALS])
+        logs = np.log(x)
+        expected = {"mean": x.mean(), "median": np.exp(logs.mean()), "beta": logs.std(ddof=1),
+                    "p16": np.exp(logs.mean() - logs.std(ddof=1)), "p84": np.exp(logs.mean() + logs.std(ddof=1)),
+                    "max": x.max(), "design": x.max()}  # 2 records, fewer than 7: the maximum
+        for stat, value in expected.items():
+            assert stats[f"{stat}:{col}"] == pytest.approx(value, rel=1e-12), (stat, col)
+    # the printout: each record's factor and peak, then the statistics rows
+    text = proc.stdout
+    for r in records:
+        line = next(ln for ln in text.splitlines() if ln.startswith(r["record"]))
+        assert f"{r['scale_factor']:.3f}" in line and f"{lone[r['record']]['peak_disk_acc_g']:.4f}" in line
+    for stat in ("mean", "median", "beta"):
+        line = next(ln for ln in text.splitlines() if ln.startswith(stat + " "))
+        fmt = ".4f"
+        assert format(stats[f"{stat}:peak_disk_acc_g"], fmt) in line, (stat, line)
+    assert "design (max, 2 rec.)" in text
+
+
+def test_records_named_directly_run_unscaled(cli, tmp_path):
+    proc = cli("run", "--set", "excitation.duration=1", "--configuration", "fixed", "--suite", "elcentro-ns",
+               "--out", str(tmp_path / "p.json"))
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads((tmp_path / "p.json").read_text())
+    assert [r["scale_factor"] for r in doc["records"]] == [1.0] and doc["suite"]["scale"] == "none"
+
+
+@pytest.mark.parametrize("text,args,needles", [
+    ("suite:\n  records: [elcentro-ns, nosuch]\n", [], ["suite.yaml:2:", "suite.records.1", "unknown record 'nosuch'"]),
+    ("suite:\n  records: library\n  scale: lsq\n", [], ["suite.yaml:1:", "suite.range: the 'lsq' rule needs its period range"]),
+    ("suite:\n  records: library\n  scael: lsq\n", [], ["suite.yaml:3:", "suite.scael"]),
+    ("name: x\nsuite:\n  records: library\n", [], ["suite.yaml:1:", "name", "suite: section only"]),
+    ("suite:\n  records: library\n", ["--set", "excitation.horizontal.scale=2"],
+     ["--set", "excitation.horizontal.scale", "--suite takes the records"]),
+    ("suite:\n  records: library\n", ["--history", "h.csv"], ["--history", "a study"]),
+])
+def test_bad_suites_are_one_line_before_any_run(cli, tmp_path, text, args, needles):
+    f = tmp_path / "suite.yaml"
+    f.write_text(text)
+    out = tmp_path / "p.json"
+    proc = cli("run", "--set", "excitation.duration=1", "--suite", str(f), "--out", str(out), *args)
+    err = assert_input_error(proc, *needles)
+    assert "record 1/" not in proc.stderr and not out.exists(), err
+
+
+def test_an_unknown_record_spec_names_the_option(cli):
+    assert_input_error(cli("run", "--suite", "no-such-record"), "--suite:", "unknown record 'no-such-record'")
