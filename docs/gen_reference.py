@@ -107,16 +107,19 @@ def history_columns_section() -> list[str]:
         "A history table (`rfbi run --history FILE`, a study's `histories: true`) has one row per",
         "configuration and output time, one column per output channel of the solver, named with",
         "its unit. `{iso}` is an isolator site (" + ", ".join(f"`{i}`" for i in ISOLATOR_NAMES) + "),",
-        "`{k}` a number (a floor, a storey, a bearing), `{c}` a direction (`x`, `y`). Renamed after",
-        "0.1.0, so that the name carries the unit: history tables written up to 0.1.0 named each",
-        "column by its channel alone (`disk_acc`, `slip_machine`); `rfbi plot-history` and the",
-        "report read those too.",
+        "`{k}` a number from 1 (a floor, a storey, a disk, a bearing), `{c}` a direction (`x`, `y`).",
+        "Renamed after 0.1.0, so that the name carries the unit: history tables written up to 0.1.0",
+        "named each column by its channel alone (`disk_acc`, `slip_machine`), and disks and bearings",
+        "were numbered from 0 (the solver's channels still are) until they were spelled as their peak",
+        "columns are (`disk{k}_acc_m_s2`, `peak_disk{k}_acc_m_s2`); `rfbi plot-history` and the",
+        "report read those too (`rfbi_cli.outputs.history_renamed`: an old name is never a new one).",
         "",
-        "| column | unit | meaning | channel (the name up to 0.1.0) |",
-        "|---|---|---|---|",
+        "| column | unit | meaning | channel (the name up to 0.1.0) | the name numbered from 0 |",
+        "|---|---|---|---|---|",
     ]
     for h in HISTORY_COLUMNS:
-        lines.append(f"| `{_cell(h.column)}` | {_cell(h.unit)} | {_cell(h.label)} | `{_cell(h.channel)}` |")
+        legacy = f"`{_cell(h.legacy)}`" if h.legacy else ""
+        lines.append(f"| `{_cell(h.column)}` | {_cell(h.unit)} | {_cell(h.label)} | `{_cell(h.channel)}` | {legacy} |")
     return lines
 
 

@@ -364,12 +364,23 @@ class HistoryColumn:
         Its unit (``-`` when it has none: text, the configuration).
     label
         What it holds.
+    number
+        What the column's number is the channel's ``{k}`` plus: the solver numbers disks
+        and bearings from 0 (in the order of ``machine.disks``, ``machine.bearings``), the
+        tables from 1, as the peak columns (``peak_disk1_acc_g``), floors and storeys are.
+    legacy
+        The column's name as tables written before the tables numbered disks and bearings
+        from 1 wrote it (``disk_{k}_acc_m_s2``, ``k`` from 0): read as this column
+        (:func:`history_renamed`). The new name is spelled as the peak columns are
+        (``disk1_acc_m_s2``), so that an old name is never taken for a new one.
     """
 
     channel: str
     column: str
     unit: str
     label: str
+    number: int = 0
+    legacy: str | None = None
 
     @cached_property
     def pattern(self) -> "re.Pattern[str]":
@@ -380,6 +391,18 @@ class HistoryColumn:
     def column_pattern(self) -> "re.Pattern[str]":
         """The column names of this kind."""
         return _template_regex(self.column)
+
+    @cached_property
+    def legacy_pattern(self) -> "re.Pattern[str] | None":
+        """The names of :attr:`legacy` (None: it has none)."""
+        return _template_regex(self.legacy) if self.legacy else None
+
+    def name(self, groups: Mapping[str, str | None]) -> str:
+        """The column's name for a channel's (or a legacy name's) matched ``groups``."""
+        parts = dict(groups)
+        if parts.get("k") is not None:
+            parts["k"] = str(int(parts["k"]) + self.number)
+        return self.column.format(**parts)
 
 
 def _template_regex(template: str) -> "re.Pattern[str]":
@@ -405,12 +428,13 @@ HISTORY_COLUMNS: tuple[HistoryColumn, ...] = (
     HistoryColumn("phase_{iso}", "phase_{iso}", "-",
                   "`stick`, `slip+`, `slip-`, `free` (mu = 0 or uplift), or `locked` (no such isolator)"),
     HistoryColumn("drift_{k}", "drift_{k}_m", "m", "drift of storey K"),
-    HistoryColumn("journal_{k}_{c}", "journal_{k}_{c}_m", "m",
-                  "displacement of the journal of bearing K relative to the machine's base"),
-    HistoryColumn("disk_{k}_acc", "disk_{k}_acc_m_s2", "m/s^2",
-                  "absolute x-acceleration of disk K (K from 0 in the order of machine.disks; the peak columns count from 1)"),
-    HistoryColumn("bearing_{k}_force_{c}", "bearing_{k}_force_{c}_n", "N",
-                  "dynamic force of bearing K (from 0; the peak columns count from 1) on its journal"),
+    HistoryColumn("journal_{k}_{c}", "bearing{k}_journal_{c}_m", "m",
+                  "displacement of the journal of bearing K (K = 1.. in the order of machine.bearings) "
+                  "relative to the machine's base", 1, "journal_{k}_{c}_m"),
+    HistoryColumn("disk_{k}_acc", "disk{k}_acc_m_s2", "m/s^2",
+                  "absolute x-acceleration of disk K (K = 1.. in the order of machine.disks)", 1, "disk_{k}_acc_m_s2"),
+    HistoryColumn("bearing_{k}_force_{c}", "bearing{k}_force_{c}_n", "N",
+                  "dynamic force of bearing K (K = 1..) on its journal", 1, "bearing_{k}_force_{c}_n"),
     HistoryColumn("normal_{iso}", "normal_{iso}_n", "N", "the isolator's normal force (it carries the rotor's vertical inertia)"),
     HistoryColumn("{name}_acc", "{name}_acc_m_s2", "m/s^2", "any other absolute acceleration"),
 )
@@ -429,28 +453,50 @@ def history_column(channel: str) -> str:
 
     Examples
     --------
-    >>> history_column("disk_acc"), history_column("slip_machine_vel"), history_column("journal_1_y")
-    ('disk_acc_m_s2', 'slip_machine_vel_m_s', 'journal_1_y_m')
+    >>> history_column("disk_acc"), history_column("slip_machine_vel"), history_column("journal_0_y")
+    ('disk_acc_m_s2', 'slip_machine_vel_m_s', 'bearing1_journal_y_m')
     """
     kind = history_kind(channel)
     if kind is None:
         return channel
     m = kind.pattern.fullmatch(channel)
     assert m is not None
-    return kind.column.format(**m.groupdict())
+    return kind.name(m.groupdict())
+
+
+def _legacy_column(name: str) -> str | None:
+    """The column an older table's ``name`` is (:attr:`HistoryColumn.legacy`), or None."""
+    for kind in HISTORY_COLUMNS:
+        m = kind.legacy_pattern.fullmatch(name) if kind.legacy_pattern is not None else None
+        if m is not None:
+            return kind.name(m.groupdict())
+    return None
 
 
 def history_renamed(columns: Sequence[str]) -> dict[str, str]:
-    """The columns of a history table written before its columns named their units (old
-    name -> new name), so that a reader (``rfbi plot-history``) takes an old file too; a
-    column whose new name is there already is left alone.
+    """The columns of an older history table (old name -> new name), so that a reader
+    (``rfbi plot-history``) takes an old file too: those written before the columns named
+    their units (the channel's name: ``disk_acc``, ``journal_0_x``) and those written
+    before disks and bearings were numbered from 1 (:attr:`HistoryColumn.legacy`:
+    ``journal_0_x_m`` is bearing 1's). A current name is never renamed (it is spelled
+    otherwise: ``bearing1_journal_x_m``), so no column is shifted twice; a column whose
+    new name is there already is left alone.
 
     Examples
     --------
     >>> history_renamed(["time_s", "disk_acc", "slip_machine", "slip_machine_vel"])
     {'disk_acc': 'disk_acc_m_s2', 'slip_machine': 'slip_machine_m', 'slip_machine_vel': 'slip_machine_vel_m_s'}
-    >>> history_renamed(["time_s", "disk_acc_m_s2", "slip_machine_m"])
+    >>> history_renamed(["time_s", "journal_0_x", "journal_1_x_m", "disk_0_acc_m_s2"])
+    {'journal_0_x': 'bearing1_journal_x_m', 'journal_1_x_m': 'bearing2_journal_x_m', 'disk_0_acc_m_s2': 'disk1_acc_m_s2'}
+    >>> history_renamed(["time_s", "disk_acc_m_s2", "slip_machine_m", "bearing1_journal_x_m", "disk2_acc_m_s2"])
     {}
     """
     have = set(columns)
-    return {c: new for c in columns if (new := history_column(c)) != c and new not in have}
+    out = {}
+    for c in columns:
+        new = _legacy_column(c)
+        if new is None:
+            new = history_column(c)
+        if new != c and new not in have:
+            out[c] = new
+    return out

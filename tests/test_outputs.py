@@ -176,7 +176,8 @@ def test_history_columns_name_their_units_and_old_names_are_read():
         assert col in frame.columns and (col != ch) == (kind.unit != "-"), (ch, col)
         assert history_column(col) == col  # a column's name is no channel's
     assert {"disk_acc_m_s2", "slip_machine_m", "slip_machine_vel_m_s", "slip_building_m", "floor_3_acc_m_s2",
-            "drift_3_m", "journal_1_y_m", "normal_building_n", "ground_acc_y_m_s2"} <= set(frame.columns)
+            "drift_3_m", "bearing2_journal_y_m", "bearing1_force_x_n", "disk1_acc_m_s2", "normal_building_n",
+            "ground_acc_y_m_s2"} <= set(frame.columns)
     old = frame.rename(columns={history_column(c): c for c in channels + ["ground_acc_x", "ground_acc_y"]})
     assert "disk_acc" in old.columns and "disk_acc_m_s2" not in old.columns
     back = old.rename(columns=history_renamed(list(old.columns)))
@@ -187,3 +188,53 @@ def test_history_columns_name_their_units_and_old_names_are_read():
     for h in HISTORY_COLUMNS:
         example = h.column.format(iso="machine", k="2", c="x", name="rim")
         assert next(k for k in HISTORY_COLUMNS if k.column_pattern.fullmatch(example)) is h, example
+
+
+def _zero_based(name: str) -> str:
+    """A history column as tables numbering disks and bearings from 0 named it (written
+    here independently of the library's templates)."""
+    import re
+
+    for new, old in ((r"bearing(\d+)_journal_([xy])_m", "journal_{}_{}_m"), (r"disk(\d+)_acc_m_s2", "disk_{}_acc_m_s2"),
+                     (r"bearing(\d+)_force_([xy])_n", "bearing_{}_force_{}_n")):
+        m = re.fullmatch(new, name)
+        if m:
+            return old.format(int(m.group(1)) - 1, *m.groups()[1:])
+    return name
+
+
+def test_disks_and_bearings_are_numbered_from_1_in_histories_as_in_the_peaks():
+    """Two disks of different masses and two bearings: each history column K holds what peak
+    column K reports (its largest value equals the peak, to the sampling), the two differ;
+    a table written with the 0-based names of before is read as the same columns, and a
+    new table is never shifted again."""
+    import numpy as np
+
+    from rfbi_cli.case.excitation import make_excitation
+    from rfbi_cli.case.simulate import history_frame, run_case
+    from rfbi_cli.config import load_config
+    from rfbi_cli.outputs import history_renamed
+
+    cfg = load_config(sets=["excitation.duration=1.0", "solver.output_dt=0.0005",
+                            "machine.disks=[{node: 3, mass: 2000}, {node: 10, mass: 5670}]"])
+    exc = make_excitation(cfg)
+    case = run_case(cfg, ["fixed"], history=True, excitation=exc)[0]
+    frame = history_frame([case], exc, cfg.solver.output_dt)
+    row = case.row
+    disk = [np.max(np.abs(frame[f"disk{k}_acc_m_s2"])) for k in (1, 2)]
+    journal = [np.max(np.hypot(frame[f"bearing{k}_journal_x_m"], frame[f"bearing{k}_journal_y_m"])) for k in (1, 2)]
+    for k in (1, 2):
+        assert disk[k - 1] == pytest.approx(row[f"peak_disk{k}_acc_m_s2"], rel=5e-3)
+        assert disk[k - 1] <= row[f"peak_disk{k}_acc_m_s2"] * (1 + 1e-9)
+        assert journal[k - 1] == pytest.approx(row[f"peak_bearing{k}_journal_m"], rel=5e-3)
+    # told apart: each further from the other's peak than the tolerance above
+    assert abs(disk[0] / row["peak_disk2_acc_m_s2"] - 1) > 0.015 and abs(disk[1] / row["peak_disk1_acc_m_s2"] - 1) > 0.015
+    assert abs(journal[0] / row["peak_bearing2_journal_m"] - 1) > 0.015
+    assert row["peak_disk_acc_m_s2"] == row["peak_disk2_acc_m_s2"]  # the heaviest disk is disk 2
+    old = frame.rename(columns=_zero_based)
+    assert "journal_0_x_m" in old.columns and "disk_1_acc_m_s2" in old.columns and "bearing_1_force_y_n" in old.columns
+    back = old.rename(columns=history_renamed(list(old.columns)))
+    assert list(back.columns) == list(frame.columns)
+    for col in frame.columns:
+        assert back[col].equals(frame[col]), col
+    assert history_renamed(list(frame.columns)) == {}  # a 1-based table is left as it is

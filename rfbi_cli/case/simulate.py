@@ -163,7 +163,7 @@ def equipment_counts(cfg: Config) -> tuple[int, int]:
 def equipment_peaks(pk: Mapping[str, tuple[float, float]], parts: Parts, counts: tuple[int, int]) -> dict:
     """The per-disk and per-bearing columns (:func:`~rfbi_cli.outputs.equipment_columns`)
     from the peaks of the channels ``disk_K_acc``, ``bearing_K_force`` and ``journal_K``
-    (K from 0); NaN for a rigid machine, and for the ratio of a bearing without clearance."""
+    (the solver's channels count K from 0, the columns from 1); NaN for a rigid machine, and for the ratio of a bearing without clearance."""
     rotor = parts.rotor
     out: dict = {}
     for col in equipment_columns(*counts):
@@ -237,7 +237,8 @@ def history_frame(cases: Sequence[CaseResult], excitation: Excitation, output_dt
     unit): ``configuration``, ``time_s``, ``ground_acc_x_m_s2``, ``ground_acc_y_m_s2``,
     ``slip_machine_m``, ``slip_machine_vel_m_s``, ``phase_machine`` (and the same for the
     building; stick/slip+/slip-/free/locked), ``floor_K_acc_m_s2`` (absolute),
-    ``disk_acc_m_s2``, ``journal_K_x_m``, ``journal_K_y_m``, ``normal_*_n``.
+    ``disk_acc_m_s2``, ``diskK_acc_m_s2``, ``bearingK_journal_x_m``, ``_y_m``, ``bearingK_force_x_n``
+    (K = 1..: the solver's ``journal_{K-1}_x``), ``normal_*_n``.
     """
     import pandas as pd
 

@@ -49,7 +49,7 @@ def test_run_default_case_every_configuration(cli, tmp_path):
     frame = pd.read_parquet(hist)
     assert frame.groupby("configuration").size().min() == 4001  # 20 s at 5 ms
     for col in ("time_s", "ground_acc_x_m_s2", "ground_acc_y_m_s2", "slip_machine_m", "slip_machine_vel_m_s",
-                "phase_machine", "floor_3_acc_m_s2", "disk_acc_m_s2", "journal_0_x_m", "journal_0_y_m",
+                "phase_machine", "floor_3_acc_m_s2", "disk_acc_m_s2", "bearing1_journal_x_m", "bearing1_journal_y_m", "disk1_acc_m_s2",
                 "drift_3_m", "normal_machine_n"):
         assert col in frame.columns
     iso = frame[frame.configuration == "rotor-rfbi-structure"]
