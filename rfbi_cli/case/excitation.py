@@ -62,10 +62,40 @@ def _located(err: InputError, cfg: Config, name: str, comp) -> InputError:  # no
     return err
 
 
+#: Record lengths [s] by (record as given, base directory, units, the file's mtime and
+#: size): each record parsed
+#: once per process, by whichever of :func:`check_records` and :func:`window_length`
+#: asks first.
+_LENGTHS: dict[tuple, float] = {}
+
+
+def _record_length(cfg: Config, name: str, base_dir: Path | None) -> float | None:
+    """The length [s] of the record of component ``name`` (None: no record), parsed once
+    (:data:`_LENGTHS`); a bad file is an error naming it or the config key."""
+    comp = getattr(cfg.excitation, name)
+    if comp is None or comp.record is None:
+        return None
+    path = _record_path(comp.record, base_dir)
+    try:
+        st = Path(path).stat()
+        stamp: tuple = (st.st_mtime_ns, st.st_size)  # a file edited since is parsed again
+    except OSError:
+        stamp = ()  # a library name, or a missing file (load_record says which)
+    key = (comp.record, str(base_dir), comp.units, *stamp)
+    if key not in _LENGTHS:
+        try:
+            motion = load_record(path, **({"units": comp.units} if comp.units else {}))
+        except InputError as err:
+            raise _located(err, cfg, name, comp) from None
+        _LENGTHS[key] = float(motion.duration)
+    return _LENGTHS[key]
+
+
 def check_records(cfg: Config, base_dir: Path | None, seen: set) -> None:
     """Read and parse every record file ``cfg`` names that is not in ``seen`` (then added):
     a study checks each distinct record once, before any case runs, so that a garbage or
-    truncated file is one error naming it rather than a failure of every row."""
+    truncated file is one error naming it rather than a failure of every row. The record
+    is parsed once for this and :func:`window_length` together."""
     for name in ("horizontal", "vertical"):
         comp = getattr(cfg.excitation, name)
         if comp is None or comp.record is None:
@@ -73,15 +103,8 @@ def check_records(cfg: Config, base_dir: Path | None, seen: set) -> None:
         key = (comp.record, str(base_dir), comp.units)
         if key in seen:
             continue
-        try:
-            load_record(_record_path(comp.record, base_dir), **({"units": comp.units} if comp.units else {}))
-        except InputError as err:
-            raise _located(err, cfg, name, comp) from None
+        _record_length(cfg, name, base_dir)
         seen.add(key)
-
-
-#: Record lengths [s] by (record as given, base directory, units): read once per process.
-_LENGTHS: dict[tuple, float] = {}
 
 
 def window_length(cfg: Config, base_dir: Path | None) -> float | None:
@@ -89,16 +112,7 @@ def window_length(cfg: Config, base_dir: Path | None) -> float | None:
     of its longest record (None for an input with no record and no duration). The
     expected cost of a run (:func:`rfbi_cli.study.shard.unit_cost`) is proportional to it."""
     exc = cfg.excitation
-    ends = []
-    for name in ("horizontal", "vertical"):
-        comp = getattr(exc, name)
-        if comp is None or comp.record is None:
-            continue
-        key = (comp.record, str(base_dir), comp.units)
-        if key not in _LENGTHS:
-            motion = load_record(_record_path(comp.record, base_dir), **({"units": comp.units} if comp.units else {}))
-            _LENGTHS[key] = float(motion.duration)
-        ends.append(_LENGTHS[key])
+    ends = [n for n in (_record_length(cfg, name, base_dir) for name in ("horizontal", "vertical")) if n is not None]
     if not ends:
         return exc.duration
     left = max(0.0, max(ends) - exc.start)

@@ -319,3 +319,43 @@ def test_bad_study_names_file_key_and_line(tmp_path, cli, text, key, line, needl
     assert msg.startswith(f"{f}:{line}: {key}"), msg
     assert needle in msg, msg
     assert_input_error(cli("validate", str(f)), str(f), needle)
+
+
+def test_a_plan_parses_each_record_once(tmp_path, monkeypatch):
+    """Checking the records and the window's length (the runs' cost) share one parse per
+    record: a plan over a scale sweep of two records parses two files, each once, and a
+    file edited since is parsed again."""
+    import shutil
+
+    from rfbi_cli.case import excitation
+    from rfbi_cli.motions import find_record
+    from rfbi_cli.study.sweep import plan
+
+    for name in ("elcentro-ns", "elcentro-up"):
+        shutil.copy(find_record(name), tmp_path / f"{name}.AT2")
+    study_file = write_study(tmp_path, """\
+name: parse-once
+configurations: [fixed]
+set:
+  excitation.horizontal: {record: elcentro-ns.AT2}
+  excitation.vertical: {record: elcentro-up.AT2}
+  excitation.duration: 1.0
+sweep:
+  grid:
+    - excitation.horizontal.scale: [0.5, 1.0, 2.0]
+""")
+    parsed = []
+    real = excitation.load_record
+
+    def counting(path, **kwargs):
+        parsed.append(Path(path).name)
+        return real(path, **kwargs)
+
+    monkeypatch.setattr(excitation, "load_record", counting)
+    study = load_study(study_file)
+    p = plan(study, tmp_path / "out")
+    assert sorted(parsed) == ["elcentro-ns.AT2", "elcentro-up.AT2"], parsed
+    assert {t.window_s for t in p.tasks.values()} == {1.0} and len(p.tasks) == 3
+    os.utime(tmp_path / "elcentro-up.AT2", ns=(1, 1))
+    plan(load_study(study_file), tmp_path / "out2")
+    assert sorted(parsed) == ["elcentro-ns.AT2", "elcentro-up.AT2", "elcentro-up.AT2"], parsed
