@@ -221,7 +221,7 @@ def output_columns(isolators: Sequence[str] = ISOLATOR_NAMES,
     return (
         Column("peak_disk_acc_m_s2", "double", "m/s^2", "peak disk acceleration", "peak", "peak_disk_acc"),
         _column("peak_disk_acc_g", "double", "g", "peak disk acceleration", "peak"),
-        _column("peak_disk_acc_time_s", "double", "s", "time of the peak disk acceleration", "peak"),
+        _column("peak_disk_acc_time_s", "double", "s", "time of the peak disk acceleration (from the window's start)", "peak"),
         Column("peak_floor_acc_m_s2", "double", "m/s^2", "peak floor-N acceleration", "peak", "peak_floor_acc"),
         _column("peak_floor_acc_g", "double", "g", "peak floor-N acceleration", "peak"),
         *each("peak_slip"),
@@ -417,7 +417,7 @@ def _template_regex(template: str) -> "re.Pattern[str]":
 #: first that matches it (the last, any acceleration, catches a channel added later).
 HISTORY_COLUMNS: tuple[HistoryColumn, ...] = (
     HistoryColumn("configuration", "configuration", "-", "the configuration"),
-    HistoryColumn("time_s", "time_s", "s", "time"),
+    HistoryColumn("time_s", "time_s", "s", "time from the window's start (excitation.start of the records)"),
     HistoryColumn("ground_acc_{c}", "ground_acc_{c}_m_s2", "m/s^2", "the ground input, horizontal (x) and vertical (y)"),
     HistoryColumn("disk_acc", "disk_acc_m_s2", "m/s^2", "absolute x-acceleration of the disk"),
     HistoryColumn("machine_floor_acc", "machine_floor_acc_m_s2", "m/s^2", "absolute x-acceleration of the machine's floor"),

@@ -229,8 +229,28 @@ def stop_on_signals() -> Iterator[None]:
             signal.signal(s, h)
 
 
+#: Warnings about the user's input, shown as one line ``rfbi: warning: ...`` (by their
+#: class's name: this module does not import the library to know them).
+INPUT_WARNINGS: tuple[str, ...] = ("MotionWarning",)
+
+
+def _show_warning(message: Any, category: type, filename: str, lineno: int, file: Any = None,
+                  line: Any = None, _default: Any = None) -> None:
+    """A warning about the input as one line (no source file and line of rfbi's code);
+    any other as Python shows it."""
+    if category.__name__ in INPUT_WARNINGS:
+        print(f"rfbi: warning: {message}", file=file or sys.stderr)
+    else:
+        _default(message, category, filename, lineno, file, line)
+
+
 def main() -> None:
     """Console entry point: runs the app; bad input is one line and exit code 2."""
+    import functools
+    import warnings
+
+    if not isinstance(warnings.showwarning, functools.partial):
+        warnings.showwarning = functools.partial(_show_warning, _default=warnings.showwarning)
     try:
         with stop_on_signals():  # SIGTERM and SIGHUP stop like Ctrl-C (exit 143, 129)
             code = app(standalone_mode=False)  # click returns the code of a typer.Exit here

@@ -158,7 +158,8 @@ def _run_suite(cfg, suite: str, confs: list[str], out: Optional[Path], history: 
     for warning in scaled.warnings:
         typer.echo(f"rfbi: warning: {warning}", err=True)
     typer.echo(f"{cfg.machine.speed_rpm:g} rpm; T_s = {cfg.building.period:g} s; method {cfg.solver.method}; "
-               f"window from {cfg.excitation.start:g} s, " + (f"{cfg.excitation.duration:g} s" if cfg.excitation.duration else "the whole record"))
+               f"window from {cfg.excitation.start:g} s of the records, " + (f"{cfg.excitation.duration:g} s" if cfg.excitation.duration else "to the end")
+               + ("; times from the window's start" if cfg.excitation.start else ""))
 
     def log(i: int, n: int, name: str) -> None:
         typer.echo(f"record {i + 1}/{n}: {name}", err=True)
@@ -229,7 +230,9 @@ def run(
     base_dir = case.parent if case else None
     exc = make_excitation(cfg, base_dir)
     cases = run_case(cfg, confs, history=history is not None or spec is not None, excitation=exc, base_dir=base_dir)
-    typer.echo(f"excitation: {exc.name}, {exc.duration:g} s; {cfg.machine.speed_rpm:g} rpm; "
+    start = cfg.excitation.start  # (times are the window's: stated when it is not the record's start)
+    window = f"{exc.duration:g} s" + (f" from {start:g} s of the records (times from the window's start)" if start else "")
+    typer.echo(f"excitation: {exc.name}, {window}; {cfg.machine.speed_rpm:g} rpm; "
                f"T_s = {cfg.building.period:g} s; method {cfg.solver.method}")
     typer.echo(format_peaks(cases, exc))
     if spec is not None:

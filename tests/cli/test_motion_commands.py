@@ -77,12 +77,18 @@ def test_run_warns_of_a_window_at_non_zero_acceleration_and_a_taper_silences_it(
     base = ["run", "--configuration", "fixed", "--set", "excitation.start=2", "--set", "excitation.duration=2"]
     plain = run_cli(*base, "--out", str(tmp_path / "a.json"))
     assert plain.returncode == 0, plain.stderr
-    assert "MotionWarning" in plain.stderr and "excitation.taper" in plain.stderr
+    warned = [ln for ln in plain.stderr.splitlines() if ln.strip()]
+    # one line per component, rfbi's form (no source line of rfbi's code under it)
+    assert len(warned) == 2 and all(ln.startswith("rfbi: warning: ") for ln in warned), plain.stderr
+    assert "the window starts at 2 s" in warned[0] and "excitation.taper" in warned[0]
     tapered = run_cli(*base, "--set", "excitation.taper=0.5", "--out", str(tmp_path / "b.json"))
     assert tapered.returncode == 0, tapered.stderr
-    assert "MotionWarning" not in tapered.stderr
+    assert "warning" not in tapered.stderr
     a = json.loads((tmp_path / "a.json").read_text())
     b = json.loads((tmp_path / "b.json").read_text())
     assert b["config"]["excitation"]["taper"] == 0.5 and "taper" not in a["config"]["excitation"]
+    # times are the window's, and the printout says so: the peak falls within the 2 s window
+    assert "2 s from 2 s of the records (times from the window's start)" in plain.stdout.splitlines()[0]
+    assert 0 < a["cases"]["fixed"]["peak_disk_acc_time_s"] < 2.0
     assert a["cases"] != b["cases"]  # the taper changes the input, so the response
     assert_input_error(run_cli(*base, "--set", "excitation.taper=5"), "excitation.taper")
