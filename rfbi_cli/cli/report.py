@@ -92,8 +92,8 @@ def plot_spectra(
 
     \b
     Examples:
-      rfbi plot-spectra results/suite --out floor-spectra.png
-      rfbi plot-spectra results/suite --where building.period=0.2,1.0 \\
+      rfbi plot-spectra results/suite-floor-spectra --out floor-spectra.png
+      rfbi plot-spectra results/suite-floor-spectra --where building.period=0.2,1.0 \\
           --where configuration=fixed,rotor-rfbi-structure \\
           --damping 0.02 --out fs.pdf
     """
