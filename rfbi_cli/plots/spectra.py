@@ -8,6 +8,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from matplotlib.figure import Figure
 
+from .common import legend_columns
+
 if TYPE_CHECKING:
     from ..motions.suite_spectra import SuiteSpectra
 
@@ -18,7 +20,7 @@ def spectra_figure(result: SuiteSpectra, damping: float | None = None, logx: boo
     zetas = result.damping
     i = 0 if damping is None else int(np.argmin(np.abs(zetas - damping)))
     t = result.periods
-    fig = Figure(figsize=(7.0, 4.5))
+    fig = Figure(figsize=(7.0, 4.5), layout="constrained")
     ax = fig.subplots()
     for record, spectrum, f in zip(result.suite.records, result.spectra, result.scaled.factors):
         ax.plot(t, spectrum.sa[i], lw=0.8, alpha=0.6, label=f"{record.name} (x{f:.3g})")
@@ -36,6 +38,9 @@ def spectra_figure(result: SuiteSpectra, damping: float | None = None, logx: boo
     ax.set_xlabel("period T [s]")
     ax.set_ylabel(f"Sa [g], {zetas[i]:.0%} damping")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
     ax.set_title(f"{result.suite.name}: response spectra ({len(result.spectra)} record(s))", fontsize=9)
+    handles, labels = ax.get_legend_handles_labels()
+    # below the panel: a suite of 11 records' names never covers a spectrum or the target
+    fig.legend(handles, labels, loc="outside lower center", fontsize=7,
+               ncols=legend_columns(labels, fig.get_figwidth(), 7.0))
     return fig

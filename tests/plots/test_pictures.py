@@ -210,3 +210,25 @@ def test_plot_modes_cli_writes_the_figure_and_the_table(tmp_path, cli):
     axes = fig.get_axes()
     assert len(axes) == 3 and len({ax.get_ylim() for ax in axes}) == 1
     assert all(ax.get_title().startswith(f"mode {k}:") for ax, k in zip(axes, frame["mode"].unique()))
+
+
+def test_input_spectra_legend_of_a_suite_covers_no_spectrum():
+    """rfbi spectra --plot: the legend of a whole suite (8 long record names, the band, the
+    mean, the target, the range) below the panel, clear of the axes and the title."""
+    from rfbi_cli.motions.scaling import ScalingRule
+    from rfbi_cli.motions.suite import library_suite
+    from rfbi_cli.motions.suite_spectra import suite_spectra
+    from rfbi_cli.motions.targets import parse_target
+    from rfbi_cli.plots.spectra import spectra_figure
+
+    result = suite_spectra(library_suite(), [0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 4.0], [0.05],
+                           parse_target("asce7:sds=1.0,sd1=0.6,tl=8"),
+                           ScalingRule("lsq", t_lo=0.1, t_hi=2.0, bounds=(0.25, 15.0)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fig = spectra_figure(result)
+        _drawn(fig)
+    legend = _extent(fig.legends[0], fig)
+    assert len(fig.legends[0].get_texts()) == 8 + 4
+    (ax,) = fig.get_axes()
+    assert not _overlap(legend, _extent(ax, fig)) and not _overlap(legend, _extent(ax.title, fig))
