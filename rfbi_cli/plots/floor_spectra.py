@@ -121,7 +121,11 @@ def floor_spectra_figure(frame: pd.DataFrame, *, parameters: Sequence[str], damp
                    ncols=legend_columns(labels, fig.get_figwidth(), 8.0))
     what = f"{statistic} over the records, 16-84 % band" if several else "one record"
     head = f"{title}: floor response spectra ({what})" if title else f"floor response spectra ({what})"
-    fig.suptitle(head + (f" ({'; '.join(notes)})" if notes else ""), fontsize=9)
+    import textwrap
+
+    # wrapped to the figure's width: a study's long description does not widen the figure
+    per_line = max(40, int(fig.get_figwidth() * 72.0 / (0.55 * 9.0)))
+    fig.suptitle(textwrap.fill(head + (f" ({'; '.join(notes)})" if notes else ""), per_line), fontsize=9)
     return fig, notes
 
 

@@ -90,3 +90,16 @@ def test_cli_writes_the_figure_and_refuses_a_table_without_spectra(tmp_path):
     fig, _ = floor_spectra_figure(read_spectra(tmp_path / "out"), parameters=["building.period"])
     for suffix in (".pdf", ".svg"):
         assert save_figure(fig, tmp_path / f"f{suffix}").stat().st_size > 1000
+
+
+def test_a_long_title_is_wrapped_within_the_figure():
+    """A study's long description (studies/suite_floor_spectra.yaml's) widened the figure
+    by its one-line title; wrapped, the title stays within the panels' width."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    title = "suite-floor-spectra: " + "floor spectra (2 %, 5 %) at floor N, the mat and the ground " * 4
+    fig, _ = floor_spectra_figure(_frame(), parameters=["building.period"], title=title)
+    FigureCanvasAgg(fig).draw()
+    renderer = fig.canvas.get_renderer()
+    head = fig._suptitle.get_window_extent(renderer)
+    assert head.width <= fig.bbox.width and "\n" in fig._suptitle.get_text()
