@@ -146,14 +146,16 @@ def _run_suite(cfg, suite: str, confs: list[str], out: Optional[Path], history: 
     (:mod:`rfbi_cli.study.suite_case`)."""
     from ..study.suite_case import load_run_suite, run_suite_case
 
-    for name, value in (("history", history), ("spectra", spectra)):
-        if value is not None:
-            raise InputError("one table per record is a study's: run a study with base: and suite: "
-                             "(docs/ground-motions.md) for histories or floor spectra over a suite", param=name)
-    if cfg.spectra is not None:
-        source, line = cfg.locate("spectra")
-        raise InputError("floor spectra over a suite are a study's (base: and suite:): set no spectra with --suite",
-                         source, "spectra", line)
+    if history is not None:
+        raise InputError("histories over a suite are a study's: run a study with base:, suite: and histories: true "
+                         "(docs/ground-motions.md)", param="history")
+    spec = _spectra_settings(cfg, spectra)
+    stats_path = None
+    if spectra is not None:
+        from ..paths import check_output_file
+
+        stats_path = spectra.with_name(f"{spectra.stem}-stats{spectra.suffix}")
+        check_output_file(stats_path, "spectra", TABLE_SUFFIXES)
     scaled, base_dir = load_run_suite(suite, cfg)
     for warning in scaled.warnings:
         typer.echo(f"rfbi: warning: {warning}", err=True)
@@ -164,8 +166,18 @@ def _run_suite(cfg, suite: str, confs: list[str], out: Optional[Path], history: 
     def log(i: int, n: int, name: str) -> None:
         typer.echo(f"record {i + 1}/{n}: {name}", err=True)
 
-    result = run_suite_case(cfg, scaled, base_dir, confs, log)
+    result = run_suite_case(cfg, scaled, base_dir, confs, log, spectra=spec)
     typer.echo(result.text())
+    if spec is not None:
+        typer.echo("")
+        typer.echo(result.spectra_text())
+        if spectra is not None:
+            from ..tables import write_table
+
+            meta = {"package_version": __version__, "suite": scaled.metadata(), "spectra": spec.model_dump(mode="json")}
+            write_table(result.spectra_frame(), spectra, meta)
+            write_table(result.spectra_statistics(), stats_path, meta)
+            typer.echo(f"wrote {spectra} and {stats_path}")
     if out is not None:
         from ..io import PUBLIC, write_json
 

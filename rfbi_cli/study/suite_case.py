@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -99,6 +99,7 @@ class RecordRun:
     remark: str
     excitation: Any
     cases: list
+    spectra: list = field(default_factory=list)  # (configuration, FloorSpectra) of its ok runs
 
 
 @dataclass
@@ -127,6 +128,54 @@ class SuiteRun:
         from .stats import record_statistics
 
         return record_statistics(self.frame(), ["record"])
+
+    def spectra_frame(self):  # noqa: ANN201 - a DataFrame
+        """The floor spectra of every record's ok runs: ``record``, ``event``,
+        ``scale_factor``, then the tidy columns of ``rfbi run --spectra``."""
+        import pandas as pd
+
+        from ..case.floor_spectra import spectra_frame
+
+        frames = []
+        for rec in self.records:
+            frame = spectra_frame(rec.spectra)
+            for k, name in enumerate(("record", "event", "scale_factor")):
+                frame.insert(k, name, rec.values[name])
+            frames.append(frame)
+        return pd.concat(frames, ignore_index=True)
+
+    def spectra_statistics(self):  # noqa: ANN201 - a DataFrame
+        """The floor spectra's statistics over the records per configuration, location,
+        damping and period (:func:`.spectra_table.spectra_statistics`)."""
+        from .spectra_table import spectra_statistics
+
+        return spectra_statistics(self.spectra_frame())
+
+    def spectra_text(self) -> str:
+        """Per damping ratio, location (rows) and configuration (columns): the largest mean
+        Sa over the records and its period, the median's and the 84th percentile's there."""
+        stats = self.spectra_statistics()
+        if stats.empty:
+            return "floor spectra: none (no run ended ok)"
+        confs = [c for c in self.configurations if c in set(stats["configuration"])]
+        width = max(38, *(len(c) + 2 for c in confs))
+        lines = []
+        for zeta, by_zeta in stats.groupby("damping", sort=True):
+            lines.append(f"floor spectra over the records, {zeta:.0%} damping: the largest mean Sa [g] "
+                         f"(median / 84 %) at T [s]")
+            lines.append(f"{'':12}" + "".join(f"{c:>{width}}" for c in confs))
+            for loc in dict.fromkeys(by_zeta["location"]):
+                cells = []
+                for conf in confs:
+                    g = by_zeta[(by_zeta["location"] == loc) & (by_zeta["configuration"] == conf)]
+                    if g.empty:
+                        cells.append("-")
+                        continue
+                    top = g.loc[g["mean_g"].idxmax()]
+                    cells.append(f"{top['mean_g']:.3f} ({top['median_g']:.3f} / {top['p84_g']:.3f}) "
+                                 f"at {top['period_s']:.3g}")
+                lines.append(f"{loc:12}" + "".join(f"{c:>{width}}" for c in cells))
+        return "\n".join(lines)
 
     @property
     def failed(self) -> bool:
@@ -190,13 +239,17 @@ def _cell(v: Any, fmt: str) -> str:
 
 
 def run_suite_case(cfg: Config, suite: StudySuite, base_dir: Path, configurations: Sequence[str],
-                   log: Any = None) -> SuiteRun:
+                   log: Any = None, spectra: Any = None) -> SuiteRun:
     """Run ``cfg``'s ``configurations`` once per record of ``suite`` (in its order).
 
     The machine, building and isolators are the same for every record: the parts and the
     coupled systems are built once and shared (``system_cache``), as a sweep's worker does.
-    ``log(i, n, name)`` is called before each record.
+    ``log(i, n, name)`` is called before each record. With ``spectra`` (a
+    :class:`~rfbi_cli.config.schema.Spectra`), every ok run's floor spectra are computed
+    (:func:`~rfbi_cli.case.floor_spectra.floor_spectra`, as ``rfbi run --spectra``).
     """
+    from ..case.floor_spectra import floor_spectra
+
     from ..case.build import build_parts
     from ..case.excitation import make_excitation
     from ..case.simulate import run_case
@@ -211,6 +264,8 @@ def run_suite_case(cfg: Config, suite: StudySuite, base_dir: Path, configuration
         rcfg = record_config(cfg, suite, name)
         exc = make_excitation(rcfg, base_dir)
         cases = run_case(rcfg, configurations, excitation=exc, parts=parts, base_dir=base_dir,
-                         system_cache=systems, phase_cache=phases)
-        out.append(RecordRun(name, suite.row_values(name), suite.by_name[name].record.remark or "", exc, cases))
+                         system_cache=systems, phase_cache=phases, history=spectra is not None)
+        runs = [] if spectra is None else [(c.configuration, floor_spectra(c.result.history, exc, spectra))
+                                           for c in cases if c.row["status"] == "ok"]
+        out.append(RecordRun(name, suite.row_values(name), suite.by_name[name].record.remark or "", exc, cases, runs))
     return SuiteRun(suite, out, list(configurations))

@@ -12,7 +12,8 @@ import pytest
 from ..conftest import assert_input_error
 
 CONF = "rotor-rfbi-structure"
-WINDOW = ["--set", "excitation.duration=3", "--configuration", CONF]
+WINDOW = ["--set", "excitation.duration=3", "--configuration", CONF,
+          "--set", "spectra.periods=0.05:3:12", "--set", "spectra.damping=[0.02,0.05]"]
 SUITE = """\
 suite:
   records: [elcentro-ns, RSN77_SFERN_PUL164-hor1]
@@ -33,7 +34,8 @@ def suite_run(tmp_path_factory):
 
     d = tmp_path_factory.mktemp("suite")
     (d / "suite.yaml").write_text(SUITE)
-    proc = run_cli("run", *WINDOW, "--suite", str(d / "suite.yaml"), "--out", str(d / "peaks.json"))
+    proc = run_cli("run", *WINDOW, "--suite", str(d / "suite.yaml"), "--out", str(d / "peaks.json"),
+                   "--spectra", str(d / "floors.csv"))
     assert proc.returncode == 0, proc.stderr
     return d, proc, json.loads((d / "peaks.json").read_text())
 
@@ -50,7 +52,8 @@ def test_every_record_equals_its_lone_run_and_the_statistics_are_rfbi_stats(suit
         alone = cli("run", *WINDOW, "--set", f"excitation.horizontal.record={r['record']}",
                     "--set", f"excitation.horizontal.scale={r['scale_factor']!r}",
                     "--set", f"excitation.vertical.record={VERTICALS[r['record']]}",
-                    "--set", "excitation.vertical.scale=0.5", "--out", str(out))
+                    "--set", "excitation.vertical.scale=0.5", "--out", str(out),
+                    "--spectra", str(d / f"{r['record']}-floors.csv"))
         assert alone.returncode == 0, alone.stderr
         lone[r["record"]] = json.loads(out.read_text())["cases"][CONF]
         assert r["excitation"] == json.loads(out.read_text())["excitation"]
@@ -107,3 +110,30 @@ def test_bad_suites_are_one_line_before_any_run(cli, tmp_path, text, args, needl
 
 def test_an_unknown_record_spec_names_the_option(cli):
     assert_input_error(cli("run", "--suite", "no-such-record"), "--suite:", "unknown record 'no-such-record'")
+
+
+def test_floor_spectra_of_every_record_are_its_lone_runs_and_their_statistics(suite_run):
+    """--spectra with --suite: the table holds each record's floor spectra (those `rfbi run
+    --spectra` computes for that record alone, written by the test above), and FILE-stats
+    their statistics over the records, computed here from the lone runs' tables."""
+    import pandas as pd
+
+    d, proc, doc = suite_run
+    floors = pd.read_csv(d / "floors.csv")
+    stats = pd.read_csv(d / "floors-stats.csv")
+    key = ["configuration", "location", "damping", "period_s"]
+    lone = []
+    for name in VERTICALS:
+        alone = pd.read_csv(d / f"{name}-floors.csv")
+        mine = floors[floors["record"] == name].drop(columns=["record", "event", "scale_factor"])
+        pd.testing.assert_frame_equal(mine.reset_index(drop=True), alone[mine.columns].reset_index(drop=True))
+        lone.append(alone.set_index(key)["sa_g"])
+    assert set(floors["location"]) == {"ground", "floor", "mat"} and set(floors["damping"]) == {0.02, 0.05}
+    x = np.vstack([s.to_numpy() for s in lone])
+    got = stats.set_index(key).loc[lone[0].index]
+    np.testing.assert_allclose(got["mean_g"], x.mean(axis=0), rtol=1e-12)
+    np.testing.assert_allclose(got["median_g"], np.exp(np.log(x).mean(axis=0)), rtol=1e-12)
+    np.testing.assert_allclose(got["beta"], np.log(x).std(axis=0, ddof=1), rtol=1e-9)
+    np.testing.assert_allclose(got["max_g"], x.max(axis=0), rtol=1e-12)
+    assert (got["n"] == 2).all()
+    assert "floor spectra over the records, 2% damping" in proc.stdout
