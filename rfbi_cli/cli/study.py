@@ -181,6 +181,7 @@ def stats(
     design value (the mean with at least 7 records, else the max: EN 1998-1 4.3.3.4.3,
     ASCE 7-10 16.1.4). One row per point and configuration, a column STAT:COLUMN each
     (mean:peak_disk_acc_g), which `rfbi check --max mean:peak_disk_acc_g=0.35` bounds.
+    Results with floor spectra also get their statistics over the records (FILE-spectra).
 
     \b
     Examples:
@@ -195,8 +196,15 @@ def stats(
     from ..study.store import ResultStore
     from ..tables import write_table
 
+    from ..errors import InputError
+    from ..study.spectra_table import SPECTRA_DIR
+
     target = out if out is not None else results.parent / f"{results.name}-stats.parquet"
     check_output_file(target, "out", (".parquet", ".csv"))
+    spectra_target = None
+    if (results / SPECTRA_DIR).is_dir():  # the floor spectra's statistics beside: FILE-spectra
+        spectra_target = target.with_name(f"{target.stem}-spectra{target.suffix}")
+        check_output_file(spectra_target, "out", (".parquet", ".csv"))
     store = ResultStore(results)
     frame = store.read()
     meta = store.metadata()
@@ -213,3 +221,14 @@ def stats(
     write_table(table, target, {"study_name": meta.get("study_name"), "results": str(results),
                                 "parameters": [p for p in params if p != "record"], "statistics_of": "record"})
     typer.echo(f"wrote {target}")
+    if spectra_target is not None:
+        from ..study.spectra_table import read_spectra, spectra_statistics
+
+        try:
+            spectra = read_spectra(results, frame)
+        except InputError:  # the folder is there, no spectra in it: nothing to write
+            return
+        if len(spectra):
+            write_table(spectra_statistics(spectra), spectra_target,
+                        {"study_name": meta.get("study_name"), "results": str(results), "statistics_of": "record"})
+            typer.echo(f"wrote {spectra_target} (the floor spectra's statistics over the records)")

@@ -24,7 +24,7 @@ from rfbi_cli.study.spectra_table import (SPECTRA_DIR, read_spectra, schema, spe
 from rfbi_cli.study.store import ResultStore
 from rfbi_cli.study.sweep import sweep_study
 
-from ..conftest import ROOT, write_study
+from ..conftest import ROOT, run_cli, write_study
 
 STUDY = """\
 name: floors
@@ -224,6 +224,11 @@ sweep:
         assert s.median_g == pytest.approx(np.sqrt(sel[0] * sel[1]))
         beta = np.std(np.log(sel), ddof=1)
         assert s.beta == pytest.approx(beta) and s.p84_g == pytest.approx(s.median_g * np.exp(beta))
+    # rfbi stats writes them beside the peaks' statistics (RESULTS-stats-spectra.parquet)
+    proc = run_cli("stats", str(out))
+    assert proc.returncode == 0, proc.stderr
+    written = pd.read_parquet(tmp_path / "out-stats-spectra.parquet")
+    pd.testing.assert_frame_equal(written, stats, check_dtype=False)
     one = spectra_statistics(frame, over=())  # one record per group: each its own statistics
     assert (one["n"] == 1).all() and np.allclose(one["mean_g"], one["median_g"]) and (one["beta"] == 0).all()
 
