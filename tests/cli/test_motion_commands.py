@@ -14,7 +14,7 @@ from rfbi_cli.motions.measures import measures
 from rfbi_cli.motions.scaling import ScalingRule, scale_factors
 from rfbi_cli.motions.spectra import response_spectrum
 from rfbi_cli.motions.targets import parse_target
-from tests.conftest import assert_input_error, run_cli
+from tests.conftest import ROOT, assert_input_error, run_cli
 
 
 def test_records_json_rows_are_the_measures_and_flag_the_aftershock():
@@ -92,3 +92,39 @@ def test_run_warns_of_a_window_at_non_zero_acceleration_and_a_taper_silences_it(
     assert 0 < a["cases"]["fixed"]["peak_disk_acc_time_s"] < 2.0
     assert a["cases"] != b["cases"]  # the taper changes the input, so the response
     assert_input_error(run_cli(*base, "--set", "excitation.taper=5"), "excitation.taper")
+
+
+def test_the_readme_peer_example_runs_on_a_peer_folder(tmp_path):
+    """README's 'a PEER download becomes a suite' commands, as printed there, on a folder of
+    PEER NGA files (the library's three recordings with both horizontals and the vertical):
+    the records listed, the suite paired by RSN, scaled by the suite rule, its mean not below
+    90 % of the target over the range, the figure written."""
+    import re
+    import shlex
+    from pathlib import Path
+
+    from rfbi_cli.motions.suite import library_suite
+
+    readme = (ROOT / "README.md").read_text()
+    commands = [ln.strip() for ln in readme.splitlines() if re.match(r"\s+rfbi (records|spectra) PEER", ln)]
+    assert [c.split()[1] for c in commands] == ["records", "spectra"], commands
+    peer = tmp_path / "PEER"
+    peer.mkdir()
+    suite = [r for r in library_suite().records if r.rsn != 1690]  # a suite needs no aftershock
+    for r in suite:
+        for f in (r.horizontal, r.vertical):
+            shutil.copy(find_record(str(f)), peer / Path(f).name)
+    listed = run_cli(*shlex.split(commands[0])[1:], cwd=tmp_path)
+    assert listed.returncode == 0, listed.stderr
+    assert all(r.name in listed.stdout for r in suite)
+    scaled = run_cli(*shlex.split(commands[1])[1:], cwd=tmp_path)
+    assert scaled.returncode == 0, scaled.stderr
+    assert (tmp_path / "peer.png").stat().st_size > 10_000
+    assert f"{len(suite)} record(s)" in scaled.stdout
+    rows = {ln.split()[0]: [float(v) for v in ln.split()[1:]] for ln in scaled.stdout.splitlines()
+            if ln.startswith(("mean ", "target "))}
+    head = next(ln for ln in scaled.stdout.splitlines() if ln.startswith("record "))
+    periods = [float(p[2:-1]) for p in head.split()[2:] if p.startswith("Sa")]
+    for t, m, g in zip(periods, rows["mean"], rows["target"]):
+        if 0.2 <= t <= 3.0:  # the range of --range 0.2,3
+            assert m >= 0.9 * g * (1 - 2e-3), (t, m, g)  # (printed to 3 decimals)
