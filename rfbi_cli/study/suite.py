@@ -120,10 +120,16 @@ def _line(lines: dict, *path: Any) -> int | None:
 
 
 def _resolve(text: str, base_dir: Path) -> str:
-    """A file beside the study if there is one, else the text as given."""
+    """A file or folder beside the study (or a glob matching files there) if there is one,
+    else the text as given."""
+    import glob
+
     p = Path(text).expanduser()
-    if not p.is_absolute() and (base_dir / p).exists():
-        return str(base_dir / p)
+    if p.is_absolute():
+        return text
+    beside = base_dir / p
+    if beside.exists() or (any(c in text for c in "*?[") and glob.glob(str(beside))):
+        return str(beside)
     return text
 
 

@@ -325,3 +325,25 @@ def test_a_study_gate_on_a_statistic_is_checked_at_the_end_of_the_sweep(tmp_path
     bad = write_study(tmp_path, SUITE + "checks:\n  - max: {\"avg:peak_disk_acc_g\": 1}\n", "bad.yaml")
     assert_input_error(run_cli("validate", str(bad)), str(bad), "checks.0.max.avg:peak_disk_acc_g",
                        "unknown statistic 'avg'")
+
+
+def test_a_folder_or_glob_of_the_suite_is_found_beside_the_study_from_any_directory(tmp_path, monkeypatch):
+    """`records: PEER` and `records: "PEER/RSN6*.AT2"` name files beside the study, whatever
+    the working directory (a relative glob was looked for in the working directory)."""
+    import shutil
+
+    from rfbi_cli.motions import find_record
+
+    study_dir = tmp_path / "study"
+    (study_dir / "PEER").mkdir(parents=True)
+    for name in ("elcentro-ns", "elcentro-ew", "elcentro-up"):
+        shutil.copy(find_record(name), study_dir / "PEER" / find_record(name).name)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    for records in ("PEER", '"PEER/RSN6*.AT2"'):
+        f = write_study(study_dir, f"name: g\nset:\n  excitation.duration: 1.0\nconfigurations: [fixed]\n"
+                                   f"suite:\n  records: {records}\n")
+        study = load_study(f)
+        assert study.suite.names() == ["RSN6_IMPVALL.I_I-ELC180-hor1", "RSN6_IMPVALL.I_I-ELC270-hor2"], records
+        assert all(r.record.vertical.parent == study_dir / "PEER" for r in study.suite.records)
