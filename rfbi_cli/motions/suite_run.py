@@ -118,4 +118,6 @@ def _horizontal(record: SuiteRecord, factor: float, start: float, duration: floa
         try:
             return load_record(record.horizontal, scale=factor, start=start, duration=duration, taper=taper)
         except InputError as err:
-            raise InputError(f"record {record.name!r}: {err.message}", key=err.key) from None
+            hint = ("; the window (excitation.start, excitation.duration) must fit every record of the suite "
+                    "(duration: null runs each record whole)") if err.key == "duration" else ""
+            raise InputError(f"record {record.name!r}: {err.message}{hint}", key=err.key) from None

@@ -137,3 +137,12 @@ def test_floor_spectra_of_every_record_are_its_lone_runs_and_their_statistics(su
     np.testing.assert_allclose(got["max_g"], x.max(axis=0), rtol=1e-12)
     assert (got["n"] == 2).all()
     assert "floor spectra over the records, 2% damping" in proc.stdout
+
+
+def test_a_window_longer_than_a_record_of_the_suite_names_the_record_and_the_window(cli):
+    """The default 20 s window is longer than RSN1690 (19.98 s): one line naming the record,
+    both lengths and the keys that set the window, before any run."""
+    proc = cli("run", "--suite", "library", "--configuration", "fixed")
+    err = assert_input_error(proc, "--suite:", "RSN1690_NORTH151_SYL090-hor1", "record length 19.98 s",
+                             "excitation.duration", "duration: null")
+    assert "record 1/" not in proc.stderr, err
