@@ -100,6 +100,12 @@ def _isolator_rules(cfg: Config, locate: Locate) -> Iterator[tuple[tuple, bool, 
         if spec.type == "pure_friction":
             yield (("isolators", site, "mu"), spec.mu > 0,
                    lambda: f"expected mu > 0 for a pure_friction isolator (it has no spring), got {spec.mu}")
+        if spec.type == "edf":
+            yield (("isolators", site, "damping"), spec.damping > 0,
+                   lambda: "expected damping > 0 for an edf isolator (the elastomer's damper in series with the "
+                           "plate makes the plate's slip a state; without it the plate's stop needs the jerk of N)")
+            yield (("isolators", site, "mu"), spec.mu > 0,
+                   lambda: f"expected mu > 0 for an edf isolator (a plate without friction carries nothing), got {spec.mu}")
 
 
 def check(cfg: Config, locate: Locate, default_source: str) -> None:

@@ -230,9 +230,13 @@ class CoupledSystem:
                 e[j] = -iso.stiffness
                 add(f"stick_force_{iso.name}", z=e, a=-self.M[j].copy(), u=np.array([-self.Px[j], -self.Py[j], 0.0]))
                 continue
-            # a law with a slider in series with a spring: the slider's force k_h (s - w), its strength a N + b
+            # a law with a slider in series with a spring: the slider's force k_h (s - w) (+ c_b s'
+            # where the damper is in series too: the force the held plate takes), its strength a N + b
             e[j], e[w] = iso.internal_stiffness, -iso.internal_stiffness
-            add(f"stick_force_{iso.name}", z=e)
+            ev = zero.copy()
+            if iso.series_plate:
+                ev[j] = iso.damping
+            add(f"stick_force_{iso.name}", z=e, v=ev)
             a, b = iso.strength()
             add(f"strength_{iso.name}", a=a * self.normal, u=np.array([0.0, a * iso.carried_mass, a * iso.carried_mass * G + b]))
         return out
@@ -265,9 +269,11 @@ class CoupledSystem:
     # ------------------------------------------------------------------ phases
     def free_dofs(self, phases: Sequence[int]) -> np.ndarray:
         """DOFs that move in a phase: all but the locked, the sticking isolators and the
-        internal coordinates (massless: held, or tied to their slip by the law)."""
+        internal coordinates (massless: held, or tied to their slip by the law) except those
+        the phase moves (:meth:`moving_internal`)."""
         drop = set(self.locked)
         drop.update(self.internal_dofs)
+        drop.difference_update(w for w, _ in self.moving_internal(phases))
         for j, ph, iso in zip(self.isolator_dofs, phases, self.isolators):
             if iso.sticks(ph):
                 drop.add(j)
@@ -283,19 +289,50 @@ class CoupledSystem:
                 out.append(w)
         return out
 
+    def moving_internal(self, phases: Sequence[int]) -> list[tuple[int, int]]:
+        """``(w, s)`` of each internal coordinate that is a moving state in a phase (the EDF's
+        sliding plate) and its isolator's DOF: w is then a DOF of the phase whose *velocity*
+        is the spring's deformation ``s - w`` (the coordinate's value is ``z_s - v_w``; its
+        position is unobserved, nothing depends on it)."""
+        out = []
+        for j, ph, iso in zip(self.isolator_dofs, phases, self.isolators):
+            w = self.layout.internal_dof(iso.name)
+            if w is not None and iso.moves_internal(ph):
+                out.append((w, j))
+        return out
+
+    def carry_internal(self, phases: Sequence[int], z: np.ndarray, v: np.ndarray) -> None:
+        """The moving internal coordinates' values ``z_s - v_w`` into ``z`` (in place): so that z
+        holds every internal coordinate in every phase."""
+        for w, j in self.moving_internal(phases):
+            z[w] = z[j] - v[w]
+
     @property
     def internal_dofs(self) -> list[int]:
         """Every internal coordinate of z (of active and locked sites)."""
         return [self.layout.internal_dof(site) for site in self.layout.internal]
 
-    def switch_internal(self, j: int, old: int, new: int, z: np.ndarray, normal: float) -> None:
+    def switch_internal(self, j: int, old: int, new: int, z: np.ndarray, normal: float,
+                        v: np.ndarray | None = None) -> None:
         """Isolator ``j`` goes from phase ``old`` to ``new``: its internal coordinate in ``z``
         (in place) brought up to date in ``old`` (where the law ties it to the slip), then
-        set as ``new`` takes it (:meth:`~.isolators.IsolatorType.internal_value`)."""
+        set as ``new`` takes it (:meth:`~.isolators.IsolatorType.internal_value`). Where it
+        starts or stops moving (:meth:`moving_internal`) its value passes between ``z`` and
+        the slot's velocity in ``v``, the deformation ``z_s - z_w`` (in place; needed then),
+        which is zero while held."""
         iso = self.isolators[j]
         w = self.layout.internal_dof(iso.name)
         if w is None:
             return
+        was, moves = iso.moves_internal(old), iso.moves_internal(new)
+        if was != moves:
+            if v is None:
+                raise ValueError("an internal coordinate that starts or stops moving needs the velocities")
+            s = self.isolator_dofs[j]
+            if was:
+                z[w], v[w] = z[s] - v[w], 0.0
+            else:
+                v[w] = z[s] - z[w]
         s = float(z[self.isolator_dofs[j]])
         z[w] = iso.internal_value(new, s, iso.internal_value(old, s, float(z[w]), normal), normal)
 
@@ -344,7 +381,7 @@ class Phase:
         pos = {d: i for i, d in enumerate(f)}
         for j, ph, iso in zip(sys.isolator_dofs, phases, sys.isolators):
             if j in pos:
-                iso.modify_phase(ph, M, Bu, pos[j], sys.normal[f], K)
+                iso.modify_phase(ph, M, Bu, pos[j], sys.normal[f], K, C, pos.get(sys.layout.internal_dof(iso.name)))
         lu = sla.lu_factor(M)
         Ax = -sla.lu_solve(lu, np.hstack([K, C]))
         Au = sla.lu_solve(lu, Bu)
@@ -380,6 +417,10 @@ class Phase:
         V = np.array([o.v for o in outs])
         Aa = np.array([o.a for o in outs])
         U = np.array([o.u for o in outs])
+        for w, j in sys.moving_internal(self.phases):  # its value z_s - v_w (its slot's position unobserved)
+            Z[:, j] += Z[:, w]
+            V[:, w] -= Z[:, w]
+            Z[:, w] = 0.0
         Cx = np.hstack([Z[:, f], V[:, f]]) + Aa[:, f] @ self.Ax
         Du = U + Aa[:, f] @ self.Au
         stuck = sys.stuck_dofs(self.phases)

@@ -74,6 +74,7 @@ class _PhaseData:
     phase: Phase  # M, C, K, Bu, Ax, Au of the phase
     load: np.ndarray | None
     load_acc: np.ndarray | None  # M^-1 load
+    carried: np.ndarray  # (w, s) of the moving internal coordinates (their value: z_s - v_w)
 
 
 @dataclass
@@ -91,6 +92,7 @@ class _Stepper:
     c1: float
     c2: float
     c3: float
+    carried: np.ndarray  # z_w set to z_s - v_w after each step (see _PhaseData)
 
     @classmethod
     def build(cls, pd: _PhaseData, dt: float) -> "_Stepper":
@@ -100,7 +102,7 @@ class _Stepper:
         ph = pd.phase
         keff = ph.K + c4 * ph.C + c1 * ph.M
         Q = np.hstack([c1 * ph.M + c4 * ph.C, c2 * ph.M + c5 * ph.C, c3 * ph.M + c6 * ph.C])
-        return cls(dt, len(pd.free), pd.idx3, sla.lu_factor(keff), Q, ph.Bu, pd.load, pd.stuck, c1, c2, c3)
+        return cls(dt, len(pd.free), pd.idx3, sla.lu_factor(keff), Q, ph.Bu, pd.load, pd.stuck, c1, c2, c3, pd.carried)
 
     def step(self, X: np.ndarray, u1: np.ndarray, n: int) -> np.ndarray:
         """The state one step after ``X`` under the input ``u1`` at the step's end."""
@@ -120,6 +122,9 @@ class _Stepper:
         out = X.copy()
         out[self.idx3] = np.concatenate([z1, v1, a1])
         out[3 * n :] = u1
+        if len(self.carried):  # nothing depends on such a slot's position: it holds the value
+            w, s = self.carried[:, 0], self.carried[:, 1]
+            out[w] = out[s] - out[n + w]
         return out
 
 
@@ -207,7 +212,7 @@ class _Run(Run):
         return _PhaseData(
             key=key, free=f, idx2=np.concatenate([f, n + f]), idx3=np.concatenate([f, n + f, 2 * n + f]),
             acc=2 * n + f, zero=np.concatenate([n + fixed, 2 * n + fixed]), stuck=stuck,
-            phase=ph, load=load, load_acc=load_acc,
+            phase=ph, load=load, load_acc=load_acc, carried=np.array(sys.moving_internal(key), dtype=int).reshape(-1, 2),
         )
 
     def stepper(self, key: tuple[int, ...], dt: float) -> _Stepper:
@@ -241,7 +246,7 @@ class _Run(Run):
         cur = key[j]
         if not iso.switching:
             return cur, False
-        if iso.sticks(cur):
+        if iso.sticks(cur) or iso.series_plate:  # a plate in series: its force decides, s' is kept
             return iso.next_phase(cur, float(NF[2 * j + 1]), float(NF[2 * j]), 0.0), False
         v = float(X[self.n + self.dofs[j]])
         wrong_sign = cur in SLIPS and v * cur < 0.0
@@ -288,7 +293,7 @@ class _Run(Run):
             if zero:
                 X[self.n + self.dofs[j]] = 0.0
             if new != key_l[j] and self.sys.internal_dofs:  # an internal coordinate set by the law
-                self.sys.switch_internal(j, key_l[j], new, X[: self.n], float(now["NF"][2 * j]))
+                self.sys.switch_internal(j, key_l[j], new, X[: self.n], float(now["NF"][2 * j]), X[self.n : 2 * self.n])
             if new != key_l[j]:
                 self.record_switch(key_l, j, new, changes)
                 now["changed"] = True

@@ -2,12 +2,13 @@
 
 Each law is checked against something written here independently of the code under test:
 a rigid block on the isolator solved by scipy's solve_ivp with event location (a closed
-form for the linear LRB), the limits between the types (FPS with R -> infinity and EDF
-with a rigid elastomer are pure friction; lead-rubber with no yield force is its post-yield
+form for the linear LRB), the limits between the types (FPS with R -> infinity is pure
+friction; lead-rubber with no yield force is its post-yield
 spring and with a yield force never reached the LRB of its initial stiffness; the LRB is
 the RFBI at mu = 0), the energy balance of the coupled model and the exact integrator
 against Newmark. The friction pendulum's approximation under vertical input (the static weight
-in the restoring term) is measured against a block with the exact N(t).
+in the restoring term) is measured against a block with the exact N(t). The EDF's own
+block, limits and vertical input are in tests/model/test_edf.py.
 """
 
 from __future__ import annotations
@@ -312,16 +313,6 @@ def test_lead_rubber_block_matches_a_bilinear_oscillator():
     assert case.row["residual_slip_machine_m"] == pytest.approx(ref["final"], rel=1e-5, abs=1e-9)
 
 
-def test_edf_block_matches_a_spring_in_series_with_a_plate():
-    sets = both("edf", ["period=1.0", "damping=0.0", "mu=0.1"])
-    flat = block_row(sets + [HARMONIC_X, NO_Y])
-    m, iso = block_parts(flat)
-    k_b = iso.internal_stiffness
-    ref = slider_reference(m, lambda t: 0.0, 0.0, lambda t: 0.1 * m * G, flat.ax, 4.0, series_k=k_b)
-    assert flat.row["transitions_machine"] >= 6 and flat.row["transitions_machine"] == ref["switches"]
-    assert abs(flat.row["peak_slip_machine_m"] - ref["peak"]) <= 1e-6 * ref["peak"] + centring_bound(ref["peak"], 4.0)
-
-
 # --------------------------------------------------------------------------- limits between the types
 
 
@@ -334,21 +325,6 @@ def test_friction_pendulum_of_infinite_radius_is_pure_friction():
         assert x.row["transitions_machine"] == y.row["transitions_machine"]
         for col in ("peak_disk_acc_m_s2", "peak_slip_machine_m", "peak_slip_building_m", "residual_slip_building_m"):
             assert x.row[col] == pytest.approx(y.row[col], rel=1e-9, abs=1e-12), (x.configuration, col)
-
-
-def test_edf_with_a_rigid_elastomer_is_pure_friction():
-    """k_b -> infinity: the EDF block converges to the pure-friction block (the elastomer,
-    undamped, rings at 1 / T_b after each event: the gap closes with T_b, not monotonically)."""
-    pf = block_row(both("pure_friction", ["mu=0.15"]) + [HARMONIC_X, NO_Y])
-    gap = {}
-    for T in (0.04, 0.02, 0.01):
-        edf = block_row(both("edf", [f"period={T}", "damping=0.0", "mu=0.15"]) + [HARMONIC_X, NO_Y])
-        # the same motion; a slider's reversal (one transition) is an unloading through the
-        # stuck plate for the EDF (two)
-        assert edf.row["transitions_machine"] >= pf.row["transitions_machine"] >= 6
-        gap[T] = abs(edf.row["peak_slip_machine_m"] - pf.row["peak_slip_machine_m"]) / pf.row["peak_slip_machine_m"]
-    assert gap[0.04] > 2 * max(gap[0.02], gap[0.01]), gap  # not monotone: the ringing's phase
-    assert max(gap[0.02], gap[0.01]) < 5e-3, gap
 
 
 def test_lead_rubber_limits_are_linear_bearings():

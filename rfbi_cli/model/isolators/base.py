@@ -19,7 +19,10 @@ each *phase* the coupled equations are linear, and the isolator says
   coordinate of z with no mass that never moves on its own: held, like a sticking slip,
   in the phases where :meth:`~IsolatorType.holds_internal` says so (its spring then
   loads the isolator's DOF with a constant force), and set by the isolator at each of its
-  phase changes (:meth:`~IsolatorType.internal_value`).
+  phase changes (:meth:`~IsolatorType.internal_value`). Where the law makes it a state
+  (:meth:`~IsolatorType.moves_internal`: the EDF's plate sliding against a damped elastomer,
+  a first-order motion) it is a DOF of the phase whose *velocity* carries its value (its
+  position is unobserved; the system keeps the coordinate's value in z as well).
 
 A phase is a small integer; the codes below are shared by every type, so that the
 transition counters and the phase columns of a history read alike.
@@ -89,10 +92,12 @@ class IsolatorType(Protocol):
         ...
 
     def modify_phase(self, phase: int, M: np.ndarray, Bu: np.ndarray, row: int, normal: np.ndarray,
-                     K: np.ndarray | None = None) -> None:
+                     K: np.ndarray | None = None, C: np.ndarray | None = None, internal: int | None = None) -> None:
         """Add its terms to its ``row`` of a phase's mass matrix ``M``, input matrix ``Bu``
-        (columns ``x_g''``, ``y_g''``, 1) and stiffness matrix ``K``, in place. ``normal`` is
-        the normal-force row ``n`` on the phase's free DOFs (``N = m (g + y_g'') + n . z''``)."""
+        (columns ``x_g''``, ``y_g''``, 1), stiffness matrix ``K`` and damping matrix ``C``, in
+        place (and to the row ``internal`` of its internal coordinate where that moves in
+        ``phase``). ``normal`` is the normal-force row ``n`` on the phase's free DOFs
+        (``N = m (g + y_g'') + n . z''``)."""
         ...
 
     # ------------------------------------------------------------------ internal coordinate
@@ -103,6 +108,16 @@ class IsolatorType(Protocol):
     def holds_internal(self, phase: int) -> bool:
         """Whether its internal coordinate is held (its spring acting) in ``phase``."""
         ...
+
+    def moves_internal(self, phase: int) -> bool:
+        """Whether its internal coordinate is a moving state in ``phase`` (a free DOF whose
+        velocity carries the coordinate's value; False for every type but the EDF)."""
+        ...
+
+    series_plate: bool
+    """True where its slider is a plate in series with a damped spring (the EDF): the
+    slider's velocity is an internal state, the DOF's velocity never jumps at its events,
+    and its phase follows from the plate's force (``stick_force``) and strength alone."""
 
     def internal_value(self, phase: int, slip: float, internal: float, normal: float) -> float:
         """The internal coordinate in ``phase`` at slip ``slip`` (normal force ``normal``):

@@ -125,15 +125,21 @@ class LeadRubber:
         """Never: the bearing's DOF moves in every phase."""
         return False
 
+    series_plate: ClassVar[bool] = False
+
     def holds_internal(self, phase: int) -> bool:
         return phase == STICK
+
+    def moves_internal(self, phase: int) -> bool:
+        """Never: held while elastic, tied to the slip while yielding."""
+        return False
 
     def internal_value(self, phase: int, slip: float, internal: float, normal: float) -> float:
         """Held while elastic; ``w = s - sgn z_y`` while yielding."""
         return internal if phase == STICK else slip - phase * self.yield_deformation
 
     def modify_phase(self, phase: int, M: np.ndarray, Bu: np.ndarray, row: int, normal: np.ndarray,
-                     K: np.ndarray | None = None) -> None:
+                     K: np.ndarray | None = None, C: np.ndarray | None = None, internal: int | None = None) -> None:
         """Yielding: the series spring drops out of K (``k_0 -> alpha k_0``) and the slider's
         ``sgn Q`` becomes a constant load. Elastic: nothing (the held w loads through K)."""
         if phase in SLIPS:

@@ -109,7 +109,13 @@ class RFBI:
     #: No internal coordinate (:class:`~.base.IsolatorType`).
     internal_stiffness: ClassVar[float] = 0.0
 
+    #: Its slider is in the load path (not a plate in series: :class:`~.base.IsolatorType`).
+    series_plate: ClassVar[bool] = False
+
     def holds_internal(self, phase: int) -> bool:
+        return False
+
+    def moves_internal(self, phase: int) -> bool:
         return False
 
     def internal_value(self, phase: int, slip: float, internal: float, normal: float) -> float:
@@ -119,7 +125,7 @@ class RFBI:
         return (self.mu, 0.0)
 
     def modify_phase(self, phase: int, M: np.ndarray, Bu: np.ndarray, row: int, normal: np.ndarray,
-                     K: np.ndarray | None = None) -> None:
+                     K: np.ndarray | None = None, C: np.ndarray | None = None, internal: int | None = None) -> None:
         """While sliding, ``F = mu sgn N`` with ``N = m (g + y_g'') + n . z''``: ``mu sgn n`` joins
         the mass row, ``-mu sgn m`` the ``y_g''`` input and ``-mu sgn m g`` the constant one."""
         if not self.rubbing(phase):

@@ -64,7 +64,11 @@ class EnergyAccount:
         p_fric = np.zeros(len(taus))
         for j, ph, iso in zip(sys.isolator_dofs, m.key, sys.isolators):
             normal = iso.carried_mass * (G + U[1]) + sys.normal @ acc
-            power = iso.dissipated_power(ph, v[j], normal)
+            rate = v[j]
+            if iso.moves_internal(ph):  # a plate moving in series: its damper works on s' - p', its friction on p'
+                rate = v[j] - acc[sys.layout.internal_dof(iso.name)]  # p' = s' - e', e = v_w
+                p_damp += iso.damping * ((v[j] - rate) ** 2 - v[j] ** 2)
+            power = iso.dissipated_power(ph, rate, normal)
             if power is not None:
                 p_fric += power
         self.terms["input"] += float(w @ p_in)

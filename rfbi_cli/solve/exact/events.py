@@ -171,7 +171,7 @@ class EventHandling:
             return
         old = key[j]
         if self.sys.internal_dofs:
-            self.sys.switch_internal(j, old, new, st.z, self.force_and_normal(tuple(key), j, st, u)[1])
+            self.sys.switch_internal(j, old, new, st.z, self.force_and_normal(tuple(key), j, st, u)[1], st.v)
         self.record_switch(key, j, new, changes)
         if self.isos[j].sticks(new):
             st.v[self.sys.isolator_dofs[j]] = 0.0

@@ -78,6 +78,8 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         v = np.zeros_like(template.v)
         z[m.free] = x[:n]
         v[m.free] = x[n:]
+        if self.sys.internal_dofs:  # a moving internal coordinate's value is its slot's velocity
+            self.sys.carry_internal(m.key, z, v)
         return State(t, z, v)
 
     def outputs_now(self, key: tuple[int, ...], st: State, u: np.ndarray) -> np.ndarray:
