@@ -10,10 +10,10 @@
 #                      characteristic strength Q = (1 - alpha) F_y = 0.10 M g (F_y = 0.1111 M g,
 #                      the RFBI's mu M g); xi = 0.0253 on T_0, the same damper c as the
 #                      RFBI's 0.08 on 4 s (c = 2 xi omega_0 M)
-#   edf                elastomer T_b = 4 s, xi_b = 0.08; plate mu = 0.10 (at the static weight)
+#   edf                elastomer T_b = 4 s, xi_b = 0.08 (in series with the plate); plate mu = 0.10
 #   friction_pendulum  T_b = 4 s (R = 3.976 m), mu = 0.10 (no viscous damper)
-# `fixed` does not depend on the isolators: it runs once per T_s. The record suite can
-# replace the record once suites are a sweep axis.
+# `fixed` does not depend on the isolators: it runs once per T_s. The same comparison over
+# the record suite: studies/isolators_suite.yaml.
 name: isolators
 description: isolator types compared (El Centro 1940, 20 s, 880 rpm, T_b = 4 s)
 configurations: [fixed, rotor-structure-rfbi, rotor-rfbi-structure, rotor-rfbi-structure-rfbi]

@@ -35,6 +35,7 @@ class ReportResult:
     sweeps: list[StudyRun] = field(default_factory=list)
     figures: list[FigureRef] = field(default_factory=list)
     interrupted: bool = False
+    comparisons: list[fnd.Finding] = field(default_factory=list)  # the isolator types compared
 
     def verdict_counts(self) -> dict[str, int]:
         c = Counter(f.verdict for f in self.findings)
@@ -80,24 +81,26 @@ def build_report(studies: Path, out: Path, *, results_dir: Path, rpm: np.ndarray
         tables["other_shaft_pairs"] = {n: (tables[n], tables[f"{OTHER_SHAFT}_{n}"]) for n in OTHER_SHAFT_RERUNS
                                        if n in tables and f"{OTHER_SHAFT}_{n}" in tables}
     found = fnd.compute_findings(tables)
+    compared = fnd.compute_comparisons(tables)
     out.mkdir(parents=True, exist_ok=True)
     if log:
         log(f"report: figures -> {out}")
     figures = study_figures(runs, out)
     at = next((i for i, f in enumerate(figures) if f.study == "speed"), len(figures))
     figures[at:at] = eigen_figures(eigen, out)  # Figure 10 before Figure 11
-    doc = document(found, runs, figures, eigen, symmetric, eigen_info, results_dir, stability)
+    doc = document(found, runs, figures, eigen, symmetric, eigen_info, results_dir, stability, compared)
     md, page = out / "index.md", out / "index.html"
     md.write_text(to_markdown(doc))
     page.write_text(to_html(doc, fnd.VERDICTS))
-    return ReportResult(md, page, found, list(runs.values()), figures)
+    return ReportResult(md, page, found, list(runs.values()), figures, comparisons=compared)
 
 
 # ------------------------------------------------------------------------ the document
 
 def document(found: Sequence[fnd.Finding], runs: Mapping[str, StudyRun], figures: Sequence[FigureRef],
              eigen: Mapping[str, Any], symmetric: Mapping[str, Any], eigen_info: Mapping[str, Any],
-             results_dir: Path, stability: Mapping[str, Any] | None = None) -> Document:
+             results_dir: Path, stability: Mapping[str, Any] | None = None,
+             compared: Sequence[fnd.Finding] = ()) -> Document:
     """The report as a :class:`Document`."""
     doc = Document(TITLE)
     counts = Counter(f.verdict for f in found)
@@ -146,6 +149,8 @@ def document(found: Sequence[fnd.Finding], runs: Mapping[str, StudyRun], figures
                       [[f"`{k}`", a, b, "yes"] for k, (a, b) in other.numbers["verdicts"].items()]
                       + [[f"`{k}`", a, b, "no (secondary: the other studies rerun)"]
                          for k, (a, b) in other.numbers.get("secondary_verdicts", {}).items()]))
+    if "isolators" in runs:
+        isolator_section(doc, compared, runs)
     doc.add(Heading("Figures"))
     for ref in figures:
         doc.add(Image(ref.file, ref.caption))
@@ -177,6 +182,31 @@ def document(found: Sequence[fnd.Finding], runs: Mapping[str, StudyRun], figures
     doc.add(Heading("Run metadata"))
     doc.add(*metadata_blocks(runs, eigen_info, results_dir))
     return doc
+
+
+def isolator_section(doc: Document, compared: Sequence[fnd.Finding], runs: Mapping[str, StudyRun]) -> None:
+    """The isolator types compared (issue 16): the table and the comparison's findings."""
+    from .findings import isolators as iso
+
+    suite = runs["isolators-suite"].frame if "isolators-suite" in runs else None
+    doc.add(Heading("Isolator types compared"))
+    doc.add(Para("`studies/isolators.yaml` (El Centro 1940, 20 s) and, where it has run, "
+                 "`studies/isolators_suite.yaml` (the 8 records of `studies/suite.yaml`, 10 s, fewer T_s): every "
+                 "isolator type at both sites at equal isolation period (4 s) and comparable damping and friction "
+                 "(docs/model.md 4.1), 880 rpm. Per configuration and type, ordered by the median ratio: the peak "
+                 "disk acceleration over fixed's at the same T_s (and record; the suite's row is the mean over the "
+                 "records at each T_s), the periods where the type is the lowest, and the displacement it costs "
+                 "(the larger peak slip of the configuration's isolators) and the residual offset it leaves. The "
+                 "verdicts below are expectations a practitioner brings to the choice, not claims of the paper, "
+                 "and are not counted with the paper's findings; each criterion was written before the data were "
+                 "read (`rfbi_cli/report/findings/criteria.py`)."))
+    doc.add(Table(iso.COLUMNS, iso.comparison_rows(runs["isolators"].frame, suite)))
+    doc.add(Table(["comparison", "verdict", "effect size"],
+                  [[f"`{f.key}` {iso.TITLES[f.key]}", f.verdict, f.effect or "-"] for f in compared]))
+    for f in compared:
+        lines = finding_lines(f)
+        lines[0] = f"The expectation ({f.source}): {f.claim}"
+        doc.add(Heading(f"{f.key}: {f.verdict}", 3), Bullets(lines))
 
 
 def linear_rows_table(runs: Mapping[str, StudyRun]) -> Table:

@@ -2,7 +2,9 @@
 
 One module per study holds its findings: :mod:`.friction` (Figures 4-5), :mod:`.mass_ratio`
 (Figure 6), :mod:`.machine` (shaft and bearings, Figures 7-9), :mod:`.speed` (Figures 10-11),
-:mod:`.other_shaft` (the friction study with a second shaft of the same threshold speed).
+:mod:`.other_shaft` (the friction study with a second shaft of the same threshold speed),
+:mod:`.suite` (the friction study over records); :mod:`.isolators` compares the isolator
+types (not claims of the paper: its own section of the report, :data:`COMPARISONS`).
 Every function takes tables (a results table of one study, or eigen tables) and returns a
 :class:`Finding`: the paper's claim, what this tool computes (with the numbers), a verdict
 computed from the numbers (never written by hand), its effect size and, where the tool
@@ -22,7 +24,7 @@ from typing import Any
 from .base import *  # noqa: F401,F403 (the package's public names)
 from .base import (AGREES, ALL, DISAGREES, FIXED, ISOLATED, MACHINE_ISOLATED, MISSING, MU, PARTLY, PEAK, SLIP,  # noqa: F401
                    TITLES, TS, VERDICTS, Finding, all_some_none, ratio_between, ratio_to, trend_over_mu)
-from .criteria import BY_CONSTRUCTION, CHECKS, CRITERIA, Criterion  # noqa: F401
+from .criteria import BY_CONSTRUCTION, CHECKS, COMPARISON_CRITERIA, CRITERIA, Criterion  # noqa: F401
 from .friction import (PAPER_EXCEPTIONS, double_isolation_best_short, double_isolation_unnecessary,  # noqa: F401
                        exceedance_mechanism, exceedances, figure4_exceptions, fixed_dominant_peaks,
                        friction_influence_gradual, friction_lowers_machine_slip, friction_raises_acceleration,
@@ -35,6 +37,7 @@ from .mass_ratio import (mass_ratio_insignificant, period_comparisons, resonance
                          rotor_structure_rfbi_constant)
 from .other_shaft import other_shaft_check  # noqa: F401
 from .suite import ranking_over_records  # noqa: F401
+from .isolators import COMPARISONS, compute_comparisons  # noqa: F401
 from .speed import (PAPER_SAME_AS_FIXED, instability_cause, speed_histories, threshold_speed,  # noqa: F401
                     thresholds_like_fixed)
 

@@ -23,7 +23,7 @@ PEAK = "peak_disk_acc_g"
 SLIP = "peak_slip_machine_m"
 MASS_RATIO = "building.total_mass_ratio"  # (m_bs + sum m_i) / m_R, the paper's Figure 6 abscissa
 
-from .criteria import (BY_CONSTRUCTION, CONSIDERABLE, CRITERIA, FLAT_SPREAD, IN_GENERAL, INSIGNIFICANT,  # noqa: F401
+from .criteria import (BY_CONSTRUCTION, COMPARISON_CRITERIA, CONSIDERABLE, CRITERIA, FLAT_SPREAD, IN_GENERAL, INSIGNIFICANT,  # noqa: F401
                        MATERIAL, NO_TREND, NUMBER_TOL, PROMINENCE, SAME_SPEED, SPEED_TOL, TREND)
 
 
@@ -66,7 +66,7 @@ class Finding:
     @property
     def criterion(self) -> str:
         """The rule of the verdict, fixed before the results (:mod:`.criteria`)."""
-        c = CRITERIA.get(self.key)
+        c = CRITERIA.get(self.key) or COMPARISON_CRITERIA.get(self.key)
         return c.rule if c else ""
 
     @property

@@ -223,3 +223,33 @@ _SUITE = [
                     f"{100 * HALF_RECORDS:.0f}% of them; disagrees otherwise.", min_effect=MATERIAL),
 ]
 CRITERIA.update({c.key: c for c in _SUITE})
+
+# --------------------------------------------------------------------------- isolator types (issue 16)
+# The isolator comparison (studies/isolators.yaml, studies/isolators_suite.yaml;
+# rfbi_cli/report/findings/isolators.py). Expectations a practitioner brings to the choice,
+# not claims of the paper; written before the suite's results were read (the El Centro
+# table of the revision before the EDF's series law was known). The ratio of a row is its
+# peak disk acceleration over fixed's at the same T_s and record; the judged tables are El
+# Centro's and, where the suite study exists, the suite's mean (per T_s, over the records).
+_ISOLATORS = [
+    _c("I-rfbi-best", "per judged table and isolated configuration, the median over T_s of each type's ratio; the "
+                      f"RFBI is best there when its median is at most {100 * MATERIAL:.0f}% above the lowest type's "
+                      "(a tie counts). Agrees when it is best in every (table, configuration) pair; partly in some; "
+                      "disagrees in none.", min_effect=MATERIAL),
+    _c("I-slip-cost", "per judged table and isolated configuration, each type's largest peak isolator displacement "
+                      "over T_s (the larger peak slip of the configuration's isolators); a (friction type, rubber type) "
+                      f"pair holds when the friction type's is at least {100 * MATERIAL:.0f}% below the rubber type's "
+                      "(friction: rfbi, pure_friction, friction_pendulum; rubber: lrb, lead_rubber, edf). Agrees when "
+                      f"every pair holds; partly when at least {100 * HALF_RECORDS:.0f}% do; disagrees otherwise.",
+       min_effect=MATERIAL),
+    _c("I-residual", "per judged table and isolated configuration, each type's median over T_s of the residual "
+                     "offset (the larger |residual slip| of the configuration's isolators); holds when pure "
+                     f"friction's is the largest, at least {100 * MATERIAL:.0f}% above the next type's. Agrees in every "
+                     "pair; partly in some; disagrees in none.", min_effect=MATERIAL),
+    _c("I-records", "per isolated configuration, the best type (the lowest median ratio over T_s) on El Centro, on "
+                    "the suite's mean and on each record of the suite; holds when El Centro's best is the mean's and "
+                    f"the mean's best is the best on at least {100 * MOST_RECORDS:.0f}% of the records. Agrees in "
+                    "every configuration; partly in some; disagrees in none; not computed without the suite study."),
+]
+#: Kept apart from :data:`CRITERIA` (the paper's findings): the comparison is reported in its own section.
+COMPARISON_CRITERIA: dict[str, Criterion] = {c.key: c for c in _ISOLATORS}

@@ -1,0 +1,261 @@
+"""The isolator types compared (issue 16): which protects this machine best, where, and at
+what displacement cost.
+
+The tables are ``studies/isolators.yaml``'s (El Centro 1940, every type at both sites, the
+four configurations over T_s; the column ``isolators.machine.type`` names the type) and
+``studies/isolators_suite.yaml``'s (the same over the record suite: a ``record`` column).
+These are not claims of the paper: each finding states an expectation a practitioner
+brings to the choice, with a criterion (:data:`CRITERIA` of :mod:`.criteria`, written
+before these studies' results were read; the El Centro table of the revision before the
+EDF's series law was known, the suite's was not) and a verdict computed from the tables.
+They are reported in their own section, apart from the paper's findings.
+
+Measures, per row: the peak disk acceleration over that of ``fixed`` at the same T_s (and
+record); the isolator displacement, the larger peak slip of the configuration's isolators;
+the residual offset, the larger ``|residual slip|`` of its isolators.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from .base import AGREES, DISAGREES, FIXED, ISOLATED, MISSING, PARTLY, PEAK, TS, Finding, all_some_none
+from .criteria import HALF_RECORDS, MATERIAL, MOST_RECORDS
+
+TYPE = "isolators.machine.type"
+#: The types whose isolators slide on friction, and those that carry the load on rubber.
+FRICTION_TYPES = ("rfbi", "pure_friction", "friction_pendulum")
+RUBBER_TYPES = ("lrb", "lead_rubber", "edf")
+#: The sites each isolated configuration has an isolator at.
+SITES = {"rotor-structure-rfbi": ("building",), "rotor-rfbi-structure": ("machine",),
+         "rotor-rfbi-structure-rfbi": ("machine", "building")}
+ELCENTRO, SUITE_MEAN = "El Centro", "suite mean"
+KEYS = ("I-rfbi-best", "I-slip-cost", "I-residual", "I-records")
+TITLES = {
+    "I-rfbi-best": "the RFBI protects this machine best of the six types (peak disk acceleration)",
+    "I-slip-cost": "the friction types cost less isolator displacement than the rubber types",
+    "I-residual": "a pure-friction slider leaves the largest residual offset",
+    "I-records": "the best isolator for this machine does not depend on the record",
+}
+SOURCE = "isolator comparison (issue 16), not a claim of the paper"
+
+
+def measures(frame: pd.DataFrame) -> pd.DataFrame:
+    """The isolated rows with ``ratio`` (peak over fixed's at the same T_s and record),
+    ``displacement`` and ``residual`` (the larger over the configuration's isolators)."""
+    on = [TS] + (["record"] if "record" in frame.columns else [])
+    ok = frame[(frame["status"] == "ok") & np.isfinite(frame[PEAK].to_numpy(float))]
+    fixed = ok[ok["configuration"] == FIXED].groupby(on)[PEAK].max().rename("fixed_peak")
+    iso = ok[ok["configuration"].isin(ISOLATED)].join(fixed, on=on)
+    iso = iso.assign(ratio=iso[PEAK] / iso["fixed_peak"])
+    disp = np.full(len(iso), np.nan)
+    res = np.full(len(iso), np.nan)
+    for conf, sites in SITES.items():
+        sel = (iso["configuration"] == conf).to_numpy()
+        if not sel.any():
+            continue
+        disp[sel] = np.max([iso.loc[sel, f"peak_slip_{s}_m"].to_numpy(float) for s in sites], axis=0)
+        res[sel] = np.max([np.abs(iso.loc[sel, f"residual_slip_{s}_m"].to_numpy(float)) for s in sites], axis=0)
+    return iso.assign(displacement=disp, residual=res)
+
+
+def suite_mean(frame: pd.DataFrame) -> pd.DataFrame:
+    """The measures averaged over the records, per configuration, type and T_s (the mean of
+    the ratios: each record's peak over its own fixed-base peak)."""
+    m = measures(frame)
+    return m.groupby(["configuration", TYPE, TS], as_index=False)[["ratio", "displacement", "residual"]].mean()
+
+
+def summary(m: pd.DataFrame) -> dict[str, dict[str, dict[str, float]]]:
+    """Per isolated configuration and type, over T_s: the median and max ratio, the share of
+    the T_s points where the type has the lowest ratio, the max and median displacement and
+    the max and median residual offset."""
+    out: dict[str, dict[str, dict[str, float]]] = {}
+    for conf, g in m.groupby("configuration", sort=False):
+        lowest = g.loc[g.groupby(TS)["ratio"].idxmin(), [TS, TYPE]]
+        n_ts = max(1, g[TS].nunique())
+        out[str(conf)] = {
+            str(t): {"median_ratio": float(h["ratio"].median()), "max_ratio": float(h["ratio"].max()),
+                     "best_share": float((lowest[TYPE] == t).sum()) / n_ts,
+                     "best_periods": [float(x) for x in sorted(lowest.loc[lowest[TYPE] == t, TS])],
+                     "grid": [float(x) for x in sorted(g[TS].unique())],
+                     "max_displacement": float(h["displacement"].max()),
+                     "median_displacement": float(h["displacement"].median()),
+                     "max_residual": float(h["residual"].max()), "median_residual": float(h["residual"].median())}
+            for t, h in g.groupby(TYPE, sort=False)}
+    return {c: out[c] for c in ISOLATED if c in out}
+
+
+def tables_of(isolators: pd.DataFrame | None, suite: pd.DataFrame | None) -> dict[str, dict]:
+    """The summaries to judge: El Centro's, and the suite's mean where the suite table exists."""
+    out = {}
+    if isolators is not None and TYPE in isolators.columns:
+        out[ELCENTRO] = summary(measures(isolators))
+    if suite is not None and "record" in suite.columns and TYPE in suite.columns:
+        out[SUITE_MEAN] = summary(suite_mean(suite))
+    return out
+
+
+def best_type(by_type: Mapping[str, Mapping[str, float]]) -> str:
+    """The type with the lowest median ratio."""
+    return min(by_type, key=lambda t: by_type[t]["median_ratio"])
+
+
+def rfbi_best(isolators: pd.DataFrame | None, suite: pd.DataFrame | None = None) -> Finding:
+    key = "I-rfbi-best"
+    claim = ("The RFBI, the paper's isolator, protects this machine best: at equal isolation period (4 s) and "
+             "comparable damping and friction, no other type gives a lower peak disk acceleration.")
+    judged = tables_of(isolators, suite)
+    if not judged:
+        return Finding(key, SOURCE, claim, "no isolator-comparison table", MISSING)
+    flags, parts = [], []
+    for name, conf_map in judged.items():
+        for conf, by_type in conf_map.items():
+            if "rfbi" not in by_type:
+                continue
+            low = by_type[best_type(by_type)]["median_ratio"]
+            r = by_type["rfbi"]["median_ratio"]
+            flags.append(r <= (1 + MATERIAL) * low)
+            parts.append(f"{name} `{conf}`: lowest `{best_type(by_type)}` {low:.2f}, `rfbi` {r:.2f}")
+    verdict = all_some_none(flags)
+    return Finding(key, SOURCE, claim,
+                   "median over T_s of the peak disk acceleration over fixed's: " + "; ".join(parts) + ".",
+                   verdict, numbers={"tables": judged},
+                   effect=f"the RFBI best (within {100 * MATERIAL:.0f}%) in {sum(flags)} of {len(flags)} "
+                          "(table, configuration) pairs")
+
+
+def _sites_displacement(by_type: Mapping[str, Mapping[str, float]], t: str) -> float:
+    return by_type[t]["max_displacement"]
+
+
+def slip_cost(isolators: pd.DataFrame | None, suite: pd.DataFrame | None = None) -> Finding:
+    key = "I-slip-cost"
+    claim = ("The friction types (RFBI, pure friction, friction pendulum) cost less isolator displacement than the "
+             "rubber types (laminated rubber, lead-rubber, EDF): a slider caps the force and moves less.")
+    judged = tables_of(isolators, suite)
+    if not judged:
+        return Finding(key, SOURCE, claim, "no isolator-comparison table", MISSING)
+    flags, fails = [], []
+    for name, conf_map in judged.items():
+        for conf, by_type in conf_map.items():
+            for f, r in itertools.product(FRICTION_TYPES, RUBBER_TYPES):
+                if f in by_type and r in by_type:
+                    ok = _sites_displacement(by_type, f) <= (1 - MATERIAL) * _sites_displacement(by_type, r)
+                    flags.append(ok)
+                    if not ok:
+                        fails.append(f"{name} `{conf}` `{f}` {_sites_displacement(by_type, f):.3f} m vs "
+                                     f"`{r}` {_sites_displacement(by_type, r):.3f} m")
+    if not flags:
+        return Finding(key, SOURCE, claim, "no friction and rubber types side by side", MISSING)
+    share = float(np.mean(flags))
+    verdict = AGREES if share == 1.0 else PARTLY if share >= HALF_RECORDS else DISAGREES
+    maxima = "; ".join(f"{name} `{conf}`: " + ", ".join(f"`{t}` {v['max_displacement']:.3f}" for t, v in by_type.items())
+                       for name, conf_map in judged.items() for conf, by_type in conf_map.items())
+    return Finding(key, SOURCE, claim, f"largest peak isolator displacement over T_s [m]: {maxima}.", verdict,
+                   note=("Pairs where it fails: " + "; ".join(fails) + ".") if fails else "",
+                   numbers={"share": share},
+                   effect=f"{100 * share:.0f}% of {len(flags)} (table, configuration, friction type, rubber type) "
+                          f"pairs with the friction type at least {100 * MATERIAL:.0f}% lower")
+
+
+def residual_largest(isolators: pd.DataFrame | None, suite: pd.DataFrame | None = None) -> Finding:
+    key = "I-residual"
+    claim = "A pure-friction slider leaves the largest residual offset of the six types: nothing re-centres it."
+    judged = tables_of(isolators, suite)
+    if not judged:
+        return Finding(key, SOURCE, claim, "no isolator-comparison table", MISSING)
+    flags, parts = [], []
+    for name, conf_map in judged.items():
+        for conf, by_type in conf_map.items():
+            if "pure_friction" not in by_type or len(by_type) < 2:
+                continue
+            pf = by_type["pure_friction"]["median_residual"]
+            others = {t: v["median_residual"] for t, v in by_type.items() if t != "pure_friction"}
+            nxt = max(others, key=others.get)
+            flags.append(pf >= (1 + MATERIAL) * others[nxt])
+            parts.append(f"{name} `{conf}`: `pure_friction` {pf:.3f} m, next `{nxt}` {others[nxt]:.3f} m")
+    verdict = all_some_none(flags)
+    return Finding(key, SOURCE, claim, "median over T_s of the residual offset: " + "; ".join(parts) + ".", verdict,
+                   effect=f"pure friction the largest (by {100 * MATERIAL:.0f}%) in {sum(flags)} of {len(flags)} pairs")
+
+
+def record_independent(isolators: pd.DataFrame | None, suite: pd.DataFrame | None) -> Finding:
+    key = "I-records"
+    claim = ("The best isolator for this machine does not depend on the record: the type with the lowest peak disk "
+             "acceleration on El Centro is the lowest over the suite too.")
+    if suite is None or "record" not in suite.columns or TYPE not in suite.columns or isolators is None:
+        return Finding(key, SOURCE, claim, "no isolator-comparison table over a suite", MISSING)
+    ec = summary(measures(isolators))
+    mean = summary(suite_mean(suite))
+    per = {str(r): summary(measures(g)) for r, g in suite.groupby("record", sort=False)}
+    flags, parts = [], []
+    for conf in ISOLATED:
+        if conf not in ec or conf not in mean:
+            continue
+        best_ec, best_mean = best_type(ec[conf]), best_type(mean[conf])
+        bests = [best_type(p[conf]) for p in per.values() if conf in p]
+        share = float(np.mean([b == best_mean for b in bests])) if bests else 0.0
+        flags.append(best_ec == best_mean and share >= MOST_RECORDS)
+        parts.append(f"`{conf}`: El Centro `{best_ec}`, suite mean `{best_mean}`, best on "
+                     f"{sum(b == best_mean for b in bests)} of {len(bests)} records")
+    verdict = all_some_none(flags)
+    return Finding(key, SOURCE, claim, "the type with the lowest median ratio to fixed over T_s: " + "; ".join(parts) + ".",
+                   verdict, numbers={"records": {r: {c: best_type(p[c]) for c in p} for r, p in per.items()}},
+                   effect=f"holds in {sum(flags)} of {len(flags)} configurations")
+
+
+#: The comparison's findings, in the report's order: (function, the tables it takes).
+COMPARISONS = [
+    (rfbi_best, ("isolators", "isolators-suite")),
+    (slip_cost, ("isolators", "isolators-suite")),
+    (residual_largest, ("isolators", "isolators-suite")),
+    (record_independent, ("isolators", "isolators-suite")),
+]
+
+
+def compute_comparisons(tables: Mapping[str, pd.DataFrame | None]) -> list[Finding]:
+    """Every comparison finding from the study tables (``not computed`` without them)."""
+    return [fn(*(tables.get(name) for name in needs)) for fn, needs in COMPARISONS]
+
+
+def comparison_rows(isolators: pd.DataFrame | None, suite: pd.DataFrame | None) -> list[list[str]]:
+    """The report's table: per judged table, configuration and type, the median (max) ratio
+    to fixed, the T_s where the type is lowest, the largest displacement and residual offset."""
+    rows = []
+    for name, conf_map in tables_of(isolators, suite).items():
+        for conf, by_type in conf_map.items():
+            for t in sorted(by_type, key=lambda k: by_type[k]["median_ratio"]):
+                v = by_type[t]
+                where = _ranges(v["best_periods"], v["grid"])
+                rows.append([name, f"`{conf}`", f"`{t}`", f"{v['median_ratio']:.2f} ({v['max_ratio']:.2f})",
+                             where or "-", f"{v['max_displacement']:.3f}", f"{v['max_residual']:.3f}"])
+    return rows
+
+
+COLUMNS = ["records", "configuration", "type", "peak disk acc. / fixed: median (max) over T_s",
+           "T_s [s] where lowest", "largest peak displacement [m]", "largest residual offset [m]"]
+
+
+def _ranges(values: Sequence[float], grid: Sequence[float]) -> str:
+    """``0.2-0.8, 1.7``: the periods ``values`` (sorted) with neighbours on the ``grid`` joined.
+
+    Examples
+    --------
+    >>> _ranges([0.2, 0.5, 0.8, 1.7], [0.2, 0.5, 0.8, 1.1, 1.4, 1.7])
+    '0.2-0.8, 1.7'
+    """
+    if not values:
+        return ""
+    pos = {round(g, 9): i for i, g in enumerate(grid)}
+    groups: list[list[float]] = []
+    for v in values:
+        if groups and pos[round(v, 9)] == pos[round(groups[-1][-1], 9)] + 1:
+            groups[-1].append(v)
+        else:
+            groups.append([v])
+    return ", ".join(f"{g[0]:g}" if len(g) == 1 else f"{g[0]:g}-{g[-1]:g}" for g in groups)
