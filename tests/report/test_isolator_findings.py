@@ -132,3 +132,14 @@ def test_the_report_section_renders_the_table_and_each_verdict():
     for key in iso.KEYS:
         assert f"{key}: agrees" in md
     assert "The expectation (isolator comparison" in md and "Criterion: " in md
+
+
+def test_the_secondary_reading_of_records_counts_ties_and_never_changes_the_verdict():
+    # the LRB and the EDF within 1% of each other: which one is "the" best flips with the record
+    near = with_({"rfbi": (0.7, 0.10, 0.02), "lrb": (0.200, 0.30, 0.05), "edf": (0.201, 0.31, 0.04)})
+    swapped = with_({"rfbi": (0.7, 0.10, 0.02), "lrb": (0.201, 0.30, 0.05), "edf": (0.200, 0.31, 0.04)})
+    f = iso.record_independent(table(near), suite([table(near)] * 4 + [table(swapped)] * 4))
+    assert f.verdict == DISAGREES and f.numbers["tied"] == [True] * 3
+    assert "holds in 3 of 3 configurations" in f.secondary
+    rows = iso.comparison_rows(table(near), None)
+    assert {r[2]: r[4] for r in rows if r[1] == "`rotor-rfbi-structure`"}["`edf`"] == "0.2-1.1"  # a tie is shown

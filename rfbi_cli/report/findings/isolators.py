@@ -42,6 +42,9 @@ TITLES = {
     "I-records": "the best isolator for this machine does not depend on the record",
 }
 SOURCE = "isolator comparison (issue 16), not a claim of the paper"
+#: In the report's table, a type within 1% of the lowest ratio at a T_s counts as lowest there too
+#: (a presentation choice: an EDF whose plate does not slide is the LRB to round-off).
+TIED = 0.01
 
 
 def measures(frame: pd.DataFrame) -> pd.DataFrame:
@@ -76,7 +79,8 @@ def summary(m: pd.DataFrame) -> dict[str, dict[str, dict[str, float]]]:
     the max and median residual offset."""
     out: dict[str, dict[str, dict[str, float]]] = {}
     for conf, g in m.groupby("configuration", sort=False):
-        lowest = g.loc[g.groupby(TS)["ratio"].idxmin(), [TS, TYPE]]
+        floor = g.groupby(TS)["ratio"].transform("min")
+        lowest = g.loc[g["ratio"] <= (1 + TIED) * floor, [TS, TYPE]]  # ties shown for each type
         n_ts = max(1, g[TS].nunique())
         out[str(conf)] = {
             str(t): {"median_ratio": float(h["ratio"].median()), "max_ratio": float(h["ratio"].max()),
@@ -193,20 +197,31 @@ def record_independent(isolators: pd.DataFrame | None, suite: pd.DataFrame | Non
     ec = summary(measures(isolators))
     mean = summary(suite_mean(suite))
     per = {str(r): summary(measures(g)) for r, g in suite.groupby("record", sort=False)}
-    flags, parts = [], []
+    def near(by_type: Mapping[str, Mapping[str, float]], t: str) -> bool:  # within MATERIAL of the lowest
+        return t in by_type and by_type[t]["median_ratio"] <= (1 + MATERIAL) * by_type[best_type(by_type)]["median_ratio"]
+
+    flags, tied, parts = [], [], []
     for conf in ISOLATED:
         if conf not in ec or conf not in mean:
             continue
         best_ec, best_mean = best_type(ec[conf]), best_type(mean[conf])
-        bests = [best_type(p[conf]) for p in per.values() if conf in p]
+        recs = [p[conf] for p in per.values() if conf in p]
+        bests = [best_type(r) for r in recs]
         share = float(np.mean([b == best_mean for b in bests])) if bests else 0.0
         flags.append(best_ec == best_mean and share >= MOST_RECORDS)
+        share_tied = float(np.mean([near(r, best_mean) for r in recs])) if recs else 0.0
+        tied.append(near(mean[conf], best_ec) and share_tied >= MOST_RECORDS)
         parts.append(f"`{conf}`: El Centro `{best_ec}`, suite mean `{best_mean}`, best on "
-                     f"{sum(b == best_mean for b in bests)} of {len(bests)} records")
+                     f"{sum(b == best_mean for b in bests)} of {len(bests)} records (within {100 * MATERIAL:.0f}% of "
+                     f"the best on {sum(near(r, best_mean) for r in recs)})")
     verdict = all_some_none(flags)
+    secondary = (f"counting a type within {100 * MATERIAL:.0f}% of the lowest median ratio as tied with it (an EDF "
+                 "whose plate barely slides is the LRB of its elastomer), it holds in "
+                 f"{sum(tied)} of {len(tied)} configurations") if flags else ""
     return Finding(key, SOURCE, claim, "the type with the lowest median ratio to fixed over T_s: " + "; ".join(parts) + ".",
-                   verdict, numbers={"records": {r: {c: best_type(p[c]) for c in p} for r, p in per.items()}},
-                   effect=f"holds in {sum(flags)} of {len(flags)} configurations")
+                   verdict, numbers={"records": {r: {c: best_type(p[c]) for c in p} for r, p in per.items()},
+                                     "tied": tied},
+                   effect=f"holds in {sum(flags)} of {len(flags)} configurations", secondary=secondary)
 
 
 #: The comparison's findings, in the report's order: (function, the tables it takes).
@@ -238,7 +253,7 @@ def comparison_rows(isolators: pd.DataFrame | None, suite: pd.DataFrame | None) 
 
 
 COLUMNS = ["records", "configuration", "type", "peak disk acc. / fixed: median (max) over T_s",
-           "T_s [s] where lowest", "largest peak displacement [m]", "largest residual offset [m]"]
+           "T_s [s] where lowest (within 1%)", "largest peak displacement [m]", "largest residual offset [m]"]
 
 
 def _ranges(values: Sequence[float], grid: Sequence[float]) -> str:
