@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from rfbi_cli.case.build import build_parts
 from rfbi_cli.case.excitation import make_excitation
@@ -25,14 +24,14 @@ from rfbi_cli.model.system import assemble
 from rfbi_cli.solve import METHODS, SolverOptions
 from rfbi_cli.units import G
 
-from .test_isolator_types import HARMONIC_X, HARMONIC_Y, ISOLATED, NO_Y, block_parts, block_row, both, slider_reference
+from .test_isolator_types import HARMONIC_X, HARMONIC_Y, ISOLATED, NO_Y, block_parts, block_row, both, slider_reference, solve_phase
 
 
 def edf_reference(m, k_b, c_b, mu, ax, ay, T, static=False):
     """A rigid block on an EDF bearing on the ground, by solve_ivp with event location.
 
     ``m (a_g + s'') + F = 0`` with the elastomer's force ``F = k_b (s - p) + c_b (s' - p')``;
-    ``N = m (g + a_y)`` (``m g`` where ``static``). Plate stuck (p held): ``F = k_b (s - p) +
+    ``N = m (g + a_y)`` (``m g`` where ``static``); each phase by :func:`solve_phase`. Plate stuck (p held): ``F = k_b (s - p) +
     c_b s'`` until ``|F| = mu N``. Plate sliding that way (sign q): ``F = q mu N`` and
     ``c_b p' = k_b (s - p) + c_b s' - q mu N`` (state [s, s', p]) until ``p'`` returns to zero.
     Returns the peak |s|, the final s and the number of phase changes.
@@ -62,16 +61,10 @@ def edf_reference(m, k_b, c_b, mu, ax, ay, T, static=False):
             def stop(t, y):  # c_b p' q: the plate's velocity in its direction
                 return q * (k_b * (y[0] - y[2]) + c_b * y[1]) - mu * normal(t)
             events, y_start = [stop], y0 + [p_held]
-        for e in events:
-            e.terminal, e.direction = True, -1
-        sol = solve_ivp(rhs, (t0, T), y_start, events=events, rtol=1e-11, atol=1e-13, dense_output=True, max_step=1e-3)
-        tt = np.linspace(t0, sol.t[-1], max(2, int((sol.t[-1] - t0) / 1e-5)))
-        out["peak"] = max(out["peak"], np.abs(sol.sol(tt)[0]).max())
-        if sol.status != 1:
-            out["final"] = sol.y[0][-1]
+        hit = solve_phase(rhs, t0, T, y_start, events, out)
+        if hit is None:
             break
-        which = [i for i, te in enumerate(sol.t_events) if len(te)][0]
-        t0, ye = sol.t_events[which][0], sol.y_events[which][0]
+        which, t0, ye = hit
         out["switches"] += 1
         y0 = [ye[0], ye[1]]
         if phase == 0:

@@ -126,6 +126,9 @@ def test_the_isolator_study_is_valid(cli):
     proc = cli("validate", "studies/isolators.yaml")
     assert proc.returncode == 0, proc.stderr
     assert "380 distinct runs" in proc.stdout
+    proc = cli("validate", "studies/isolators_suite.yaml")  # the same over the 8 records, 7 T_s
+    assert proc.returncode == 0, proc.stderr
+    assert "1344 rows, 1064 distinct runs" in proc.stdout and "record" in proc.stdout
 
 
 def test_the_rfbi_section_dumps_as_before_the_types_existed():
@@ -171,6 +174,22 @@ def test_lrb_is_the_rfbi_at_zero_friction_on_the_full_model():
 
 
 # --------------------------------------------------------------------------- sliders on a rigid block
+
+
+def solve_phase(rhs, t0, T, y0, events, out):
+    """One phase of a block reference: solve_ivp from ``t0`` to the first of ``events``
+    (each a function turning negative), its peak |s| (``y[0]``) into ``out["peak"]``. None at
+    the end of the record (``out["final"]`` set), else (the event's index, time, state)."""
+    for e in events:
+        e.terminal, e.direction = True, -1
+    sol = solve_ivp(rhs, (t0, T), y0, events=events, rtol=1e-11, atol=1e-13, dense_output=True, max_step=1e-3)
+    tt = np.linspace(t0, sol.t[-1], max(2, int((sol.t[-1] - t0) / 1e-5)))
+    out["peak"] = max(out["peak"], np.abs(sol.sol(tt)[0]).max())
+    if sol.status != 1:
+        out["final"] = sol.y[0][-1]
+        return None
+    which = [i for i, te in enumerate(sol.t_events) if len(te)][0]
+    return which, sol.t_events[which][0], sol.y_events[which][0]
 
 
 def slider_reference(m, k_of, c, strength_of, ax, T, series_k=None):
@@ -225,16 +244,10 @@ def slider_reference(m, k_of, c, strength_of, ax, T, series_k=None):
             def ev_end(t, y):  # the slider's velocity
                 return ph * y[1]
             events = [ev_end]
-        for e in events:
-            e.terminal, e.direction = True, -1
-        sol = solve_ivp(rhs, (t0, T), [s0, v0], events=events, rtol=1e-11, atol=1e-13, dense_output=True, max_step=1e-3)
-        tt = np.linspace(t0, sol.t[-1], max(2, int((sol.t[-1] - t0) / 1e-5)))
-        out["peak"] = max(out["peak"], np.abs(sol.sol(tt)[0]).max())
-        if sol.status != 1:
-            out["final"] = sol.y[0][-1]
+        hit = solve_phase(rhs, t0, T, [s0, v0], events, out)
+        if hit is None:
             break
-        which = [i for i, te in enumerate(sol.t_events) if len(te)][0]
-        te, (se, ve) = sol.t_events[which][0], sol.y_events[which][0]
+        which, te, (se, ve) = hit
         out["switches"] += 1
         if ph == 0:
             state.update(phase=1 if which == 0 else -1, t=te, s=se, v=ve)

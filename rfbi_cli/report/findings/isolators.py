@@ -109,22 +109,34 @@ def best_type(by_type: Mapping[str, Mapping[str, float]]) -> str:
     return min(by_type, key=lambda t: by_type[t]["median_ratio"])
 
 
+def _judged(key: str, claim: str, isolators: pd.DataFrame | None, suite: pd.DataFrame | None):
+    """(the judged summaries, None), or ({}, the ``not computed`` finding) without a table."""
+    judged = tables_of(isolators, suite)
+    return (judged, None) if judged else ({}, Finding(key, SOURCE, claim, "no isolator-comparison table", MISSING))
+
+
+def _pairs(judged: Mapping[str, Mapping[str, dict]]):
+    """``(table name, configuration, {type: summary})`` of every judged pair."""
+    for name, conf_map in judged.items():
+        for conf, by_type in conf_map.items():
+            yield name, conf, by_type
+
+
 def rfbi_best(isolators: pd.DataFrame | None, suite: pd.DataFrame | None = None) -> Finding:
     key = "I-rfbi-best"
     claim = ("The RFBI, the paper's isolator, protects this machine best: at equal isolation period (4 s) and "
              "comparable damping and friction, no other type gives a lower peak disk acceleration.")
-    judged = tables_of(isolators, suite)
-    if not judged:
-        return Finding(key, SOURCE, claim, "no isolator-comparison table", MISSING)
+    judged, missing = _judged(key, claim, isolators, suite)
+    if missing:
+        return missing
     flags, parts = [], []
-    for name, conf_map in judged.items():
-        for conf, by_type in conf_map.items():
-            if "rfbi" not in by_type:
-                continue
-            low = by_type[best_type(by_type)]["median_ratio"]
-            r = by_type["rfbi"]["median_ratio"]
-            flags.append(r <= (1 + MATERIAL) * low)
-            parts.append(f"{name} `{conf}`: lowest `{best_type(by_type)}` {low:.2f}, `rfbi` {r:.2f}")
+    for name, conf, by_type in _pairs(judged):
+        if "rfbi" not in by_type:
+            continue
+        low = by_type[best_type(by_type)]["median_ratio"]
+        r = by_type["rfbi"]["median_ratio"]
+        flags.append(r <= (1 + MATERIAL) * low)
+        parts.append(f"{name} `{conf}`: lowest `{best_type(by_type)}` {low:.2f}, `rfbi` {r:.2f}")
     verdict = all_some_none(flags)
     return Finding(key, SOURCE, claim,
                    "median over T_s of the peak disk acceleration over fixed's: " + "; ".join(parts) + ".",
@@ -133,33 +145,27 @@ def rfbi_best(isolators: pd.DataFrame | None, suite: pd.DataFrame | None = None)
                           "(table, configuration) pairs")
 
 
-def _sites_displacement(by_type: Mapping[str, Mapping[str, float]], t: str) -> float:
-    return by_type[t]["max_displacement"]
-
-
 def slip_cost(isolators: pd.DataFrame | None, suite: pd.DataFrame | None = None) -> Finding:
     key = "I-slip-cost"
     claim = ("The friction types (RFBI, pure friction, friction pendulum) cost less isolator displacement than the "
              "rubber types (laminated rubber, lead-rubber, EDF): a slider caps the force and moves less.")
-    judged = tables_of(isolators, suite)
-    if not judged:
-        return Finding(key, SOURCE, claim, "no isolator-comparison table", MISSING)
+    judged, missing = _judged(key, claim, isolators, suite)
+    if missing:
+        return missing
     flags, fails = [], []
-    for name, conf_map in judged.items():
-        for conf, by_type in conf_map.items():
-            for f, r in itertools.product(FRICTION_TYPES, RUBBER_TYPES):
-                if f in by_type and r in by_type:
-                    ok = _sites_displacement(by_type, f) <= (1 - MATERIAL) * _sites_displacement(by_type, r)
-                    flags.append(ok)
-                    if not ok:
-                        fails.append(f"{name} `{conf}` `{f}` {_sites_displacement(by_type, f):.3f} m vs "
-                                     f"`{r}` {_sites_displacement(by_type, r):.3f} m")
+    for name, conf, by_type in _pairs(judged):
+        for f, r in itertools.product(FRICTION_TYPES, RUBBER_TYPES):
+            if f in by_type and r in by_type:
+                df, dr = by_type[f]["max_displacement"], by_type[r]["max_displacement"]
+                flags.append(df <= (1 - MATERIAL) * dr)
+                if not flags[-1]:
+                    fails.append(f"{name} `{conf}` `{f}` {df:.3f} m vs `{r}` {dr:.3f} m")
     if not flags:
         return Finding(key, SOURCE, claim, "no friction and rubber types side by side", MISSING)
     share = float(np.mean(flags))
     verdict = AGREES if share == 1.0 else PARTLY if share >= HALF_RECORDS else DISAGREES
     maxima = "; ".join(f"{name} `{conf}`: " + ", ".join(f"`{t}` {v['max_displacement']:.3f}" for t, v in by_type.items())
-                       for name, conf_map in judged.items() for conf, by_type in conf_map.items())
+                       for name, conf, by_type in _pairs(judged))
     return Finding(key, SOURCE, claim, f"largest peak isolator displacement over T_s [m]: {maxima}.", verdict,
                    note=("Pairs where it fails: " + "; ".join(fails) + ".") if fails else "",
                    numbers={"share": share},
@@ -170,19 +176,18 @@ def slip_cost(isolators: pd.DataFrame | None, suite: pd.DataFrame | None = None)
 def residual_largest(isolators: pd.DataFrame | None, suite: pd.DataFrame | None = None) -> Finding:
     key = "I-residual"
     claim = "A pure-friction slider leaves the largest residual offset of the six types: nothing re-centres it."
-    judged = tables_of(isolators, suite)
-    if not judged:
-        return Finding(key, SOURCE, claim, "no isolator-comparison table", MISSING)
+    judged, missing = _judged(key, claim, isolators, suite)
+    if missing:
+        return missing
     flags, parts = [], []
-    for name, conf_map in judged.items():
-        for conf, by_type in conf_map.items():
-            if "pure_friction" not in by_type or len(by_type) < 2:
-                continue
-            pf = by_type["pure_friction"]["median_residual"]
-            others = {t: v["median_residual"] for t, v in by_type.items() if t != "pure_friction"}
-            nxt = max(others, key=others.get)
-            flags.append(pf >= (1 + MATERIAL) * others[nxt])
-            parts.append(f"{name} `{conf}`: `pure_friction` {pf:.3f} m, next `{nxt}` {others[nxt]:.3f} m")
+    for name, conf, by_type in _pairs(judged):
+        if "pure_friction" not in by_type or len(by_type) < 2:
+            continue
+        pf = by_type["pure_friction"]["median_residual"]
+        others = {t: v["median_residual"] for t, v in by_type.items() if t != "pure_friction"}
+        nxt = max(others, key=others.get)
+        flags.append(pf >= (1 + MATERIAL) * others[nxt])
+        parts.append(f"{name} `{conf}`: `pure_friction` {pf:.3f} m, next `{nxt}` {others[nxt]:.3f} m")
     verdict = all_some_none(flags)
     return Finding(key, SOURCE, claim, "median over T_s of the residual offset: " + "; ".join(parts) + ".", verdict,
                    effect=f"pure friction the largest (by {100 * MATERIAL:.0f}%) in {sum(flags)} of {len(flags)} pairs")
