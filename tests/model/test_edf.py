@@ -184,3 +184,23 @@ def test_an_edf_without_damper_or_friction_is_refused(cli, key, needle):
     proc = cli("run", "--configuration", "rotor-rfbi-structure", "--set", "isolators.machine.type=edf",
                "--set", f"isolators.machine.{key}")
     assert_input_error(proc, needle)
+
+
+def test_edf_under_uplift_frees_the_plate_and_newmark_agrees():
+    """Vertical input above g (11 m/s^2 at 2 Hz): N < 0 periodically, the plate goes free
+    (no friction, the elastomer relaxing) and lands; exact against Newmark, and the energy."""
+    up = "excitation.vertical={harmonic: {amplitude: 11.0, frequency: 2.0}}"
+    cfg = load_config(sets=["machine.type=rigid", "building.storeys=0", "excitation.duration=4.0"]
+                      + both("edf", ["period=1.0", "damping=0.1", "mu=0.2"]) + [HARMONIC_X, up])
+    parts, exc = build_parts(cfg), make_excitation(cfg)
+    out = {}
+    for name in ("exact", "newmark"):
+        system = assemble(parts, "rotor-rfbi-structure", 0.0)
+        out[name] = METHODS[name](SolverOptions(energy=name == "exact")).solve(system, exc)
+    ex, nm = out["exact"], out["newmark"]
+    # (the exact method counts 15 uplifts to Newmark's 8 here, as it does for an RFBI under the
+    # same input: a count at landing, not the EDF's law)
+    assert ex.min_normal["machine"] < 0 and min(ex.transitions["machine"].uplifts, nm.transitions["machine"].uplifts) >= 4
+    assert nm.transitions["machine"].stick_to_slip == ex.transitions["machine"].stick_to_slip >= 4
+    assert nm.peaks["slip_machine"][0] == pytest.approx(ex.peaks["slip_machine"][0], rel=1e-3)
+    assert abs(ex.energy["residual"]) <= 1e-6 * ex.energy["input"], ex.energy
