@@ -2,12 +2,13 @@
 
 Each law is checked against something written here independently of the code under test:
 a rigid block on the isolator solved by scipy's solve_ivp with event location (a closed
-form for the linear LRB), the limits between the types (FPS with R -> infinity and EDF
-with a rigid elastomer are pure friction; lead-rubber with no yield force is its post-yield
+form for the linear LRB), the limits between the types (FPS with R -> infinity is pure
+friction; lead-rubber with no yield force is its post-yield
 spring and with a yield force never reached the LRB of its initial stiffness; the LRB is
 the RFBI at mu = 0), the energy balance of the coupled model and the exact integrator
 against Newmark. The friction pendulum's approximation under vertical input (the static weight
-in the restoring term) is measured against a block with the exact N(t).
+in the restoring term) is measured against a block with the exact N(t). The EDF's own
+block, limits and vertical input are in tests/model/test_edf.py.
 """
 
 from __future__ import annotations
@@ -125,6 +126,9 @@ def test_the_isolator_study_is_valid(cli):
     proc = cli("validate", "studies/isolators.yaml")
     assert proc.returncode == 0, proc.stderr
     assert "380 distinct runs" in proc.stdout
+    proc = cli("validate", "studies/isolators_suite.yaml")  # the same over the 8 records, 7 T_s
+    assert proc.returncode == 0, proc.stderr
+    assert "1344 rows, 1064 distinct runs" in proc.stdout and "record" in proc.stdout
 
 
 def test_the_rfbi_section_dumps_as_before_the_types_existed():
@@ -170,6 +174,22 @@ def test_lrb_is_the_rfbi_at_zero_friction_on_the_full_model():
 
 
 # --------------------------------------------------------------------------- sliders on a rigid block
+
+
+def solve_phase(rhs, t0, T, y0, events, out):
+    """One phase of a block reference: solve_ivp from ``t0`` to the first of ``events``
+    (each a function turning negative), its peak |s| (``y[0]``) into ``out["peak"]``. None at
+    the end of the record (``out["final"]`` set), else (the event's index, time, state)."""
+    for e in events:
+        e.terminal, e.direction = True, -1
+    sol = solve_ivp(rhs, (t0, T), y0, events=events, rtol=1e-11, atol=1e-13, dense_output=True, max_step=1e-3)
+    tt = np.linspace(t0, sol.t[-1], max(2, int((sol.t[-1] - t0) / 1e-5)))
+    out["peak"] = max(out["peak"], np.abs(sol.sol(tt)[0]).max())
+    if sol.status != 1:
+        out["final"] = sol.y[0][-1]
+        return None
+    which = [i for i, te in enumerate(sol.t_events) if len(te)][0]
+    return which, sol.t_events[which][0], sol.y_events[which][0]
 
 
 def slider_reference(m, k_of, c, strength_of, ax, T, series_k=None):
@@ -224,16 +244,10 @@ def slider_reference(m, k_of, c, strength_of, ax, T, series_k=None):
             def ev_end(t, y):  # the slider's velocity
                 return ph * y[1]
             events = [ev_end]
-        for e in events:
-            e.terminal, e.direction = True, -1
-        sol = solve_ivp(rhs, (t0, T), [s0, v0], events=events, rtol=1e-11, atol=1e-13, dense_output=True, max_step=1e-3)
-        tt = np.linspace(t0, sol.t[-1], max(2, int((sol.t[-1] - t0) / 1e-5)))
-        out["peak"] = max(out["peak"], np.abs(sol.sol(tt)[0]).max())
-        if sol.status != 1:
-            out["final"] = sol.y[0][-1]
+        hit = solve_phase(rhs, t0, T, [s0, v0], events, out)
+        if hit is None:
             break
-        which = [i for i, te in enumerate(sol.t_events) if len(te)][0]
-        te, (se, ve) = sol.t_events[which][0], sol.y_events[which][0]
+        which, te, (se, ve) = hit
         out["switches"] += 1
         if ph == 0:
             state.update(phase=1 if which == 0 else -1, t=te, s=se, v=ve)
@@ -312,16 +326,6 @@ def test_lead_rubber_block_matches_a_bilinear_oscillator():
     assert case.row["residual_slip_machine_m"] == pytest.approx(ref["final"], rel=1e-5, abs=1e-9)
 
 
-def test_edf_block_matches_a_spring_in_series_with_a_plate():
-    sets = both("edf", ["period=1.0", "damping=0.0", "mu=0.1"])
-    flat = block_row(sets + [HARMONIC_X, NO_Y])
-    m, iso = block_parts(flat)
-    k_b = iso.internal_stiffness
-    ref = slider_reference(m, lambda t: 0.0, 0.0, lambda t: 0.1 * m * G, flat.ax, 4.0, series_k=k_b)
-    assert flat.row["transitions_machine"] >= 6 and flat.row["transitions_machine"] == ref["switches"]
-    assert abs(flat.row["peak_slip_machine_m"] - ref["peak"]) <= 1e-6 * ref["peak"] + centring_bound(ref["peak"], 4.0)
-
-
 # --------------------------------------------------------------------------- limits between the types
 
 
@@ -334,21 +338,6 @@ def test_friction_pendulum_of_infinite_radius_is_pure_friction():
         assert x.row["transitions_machine"] == y.row["transitions_machine"]
         for col in ("peak_disk_acc_m_s2", "peak_slip_machine_m", "peak_slip_building_m", "residual_slip_building_m"):
             assert x.row[col] == pytest.approx(y.row[col], rel=1e-9, abs=1e-12), (x.configuration, col)
-
-
-def test_edf_with_a_rigid_elastomer_is_pure_friction():
-    """k_b -> infinity: the EDF block converges to the pure-friction block (the elastomer,
-    undamped, rings at 1 / T_b after each event: the gap closes with T_b, not monotonically)."""
-    pf = block_row(both("pure_friction", ["mu=0.15"]) + [HARMONIC_X, NO_Y])
-    gap = {}
-    for T in (0.04, 0.02, 0.01):
-        edf = block_row(both("edf", [f"period={T}", "damping=0.0", "mu=0.15"]) + [HARMONIC_X, NO_Y])
-        # the same motion; a slider's reversal (one transition) is an unloading through the
-        # stuck plate for the EDF (two)
-        assert edf.row["transitions_machine"] >= pf.row["transitions_machine"] >= 6
-        gap[T] = abs(edf.row["peak_slip_machine_m"] - pf.row["peak_slip_machine_m"]) / pf.row["peak_slip_machine_m"]
-    assert gap[0.04] > 2 * max(gap[0.02], gap[0.01]), gap  # not monotone: the ringing's phase
-    assert max(gap[0.02], gap[0.01]) < 5e-3, gap
 
 
 def test_lead_rubber_limits_are_linear_bearings():
