@@ -1,10 +1,14 @@
-"""Stable digests: a hash of JSON data, the same in every process, run and platform."""
+"""Stable digests: a hash of JSON data, the same in every process, run and platform; and
+of arrays' contents (a cache key)."""
 
 from __future__ import annotations
 
 import hashlib
 import json
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 def canonical(obj: Any) -> str:
@@ -23,3 +27,25 @@ def digest(obj: Any, n: int = 16) -> str:
     '158d35d8b578c605'
     """
     return hashlib.sha256(canonical(obj).encode()).hexdigest()[:n]
+
+
+def arrays_digest(*arrays: "np.ndarray") -> str:
+    """The SHA-256 (hex) of arrays' bytes, shapes and dtypes: equal exactly when every array
+    is equal bit for bit (a cache key for what is computed from them; -0.0 and 0.0 differ).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> arrays_digest(np.eye(2)) == arrays_digest(np.eye(2).copy(order="F"))
+    True
+    >>> arrays_digest(np.eye(2)) == arrays_digest(np.eye(2).reshape(1, 4))
+    False
+    """
+    import numpy as np
+
+    h = hashlib.sha256()
+    for a in arrays:
+        a = np.ascontiguousarray(a)
+        h.update(f"{a.dtype.str}{a.shape}".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()

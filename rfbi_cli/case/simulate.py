@@ -78,31 +78,56 @@ def coupled_system(parts: Parts, configuration: str, omega: float, rotor_modes: 
     return reduce_system(full, basis)
 
 
-def linear_stability(system: CoupledSystem, cfg: Config) -> dict:
-    """Whether the linearised coupled system is stable at the operating speed (docs/model.md
-    section 9): the largest real part of its eigenvalues over every linearisation of its
-    isolators (``stick``, ``slide+``, ``slide-``, ``free``; one when it has none that slides)
-    and the linearisation that gave it. NaN and "" without a rotor model."""
-    from ..model.eigen import modes_at
-    from ..model.isolators import LINEARISATIONS
-    from ..model.system import eigen_model
+#: How many linearised systems a stability cache (:func:`linear_stability`) keeps.
+STABILITY_CACHE_SIZE = 4096
 
-    parts = system.parts
+
+def linear_stability(parts: Parts, configuration: str, omega: float,
+                     cache: "MutableMapping[str, float] | None" = None) -> dict:
+    """Whether the linearised coupled system is stable at the operating speed ``omega``
+    [rad/s] (docs/model.md section 9): the largest real part of its eigenvalues over every
+    linearisation of its isolators (``stick``, ``slide+``, ``slide-``, ``free``; one when it
+    has none that slides) and the linearisation that gave it. NaN and "" without a rotor model.
+
+    The values are those of the eigen analysis (:func:`~rfbi_cli.model.eigen.modes_at` on
+    :func:`~rfbi_cli.model.system.eigen_model`), bit for bit, from the eigenvalues alone
+    (:func:`~rfbi_cli.model.eigen.linear_max_real`). ``cache`` (a mapping owned by the
+    caller: a sweep's worker, the configurations of one ``rfbi run``) keeps each
+    linearisation's largest real part by the digest of its matrices ``(M, C, K)``, which is
+    all it depends on: cases that differ only in what those do not hold share it (the
+    ``stick`` and ``free`` linearisations of every friction coefficient, ``stick`` of every
+    configuration and ``fixed``; a sliding one carries ``mu`` in its mass row and is its own).
+    """
+    from ..digest import arrays_digest
+    from ..model.eigen import linear_max_real
+    from ..model.isolators import LINEARISATIONS
+    from ..model.system import linearised_matrices
+
     if parts.rotor is None:
         return {"linear_stable": False, "linear_max_real_1_s": np.nan, "linear_linearisation": ""}
-    omega = rpm_to_rad_s(cfg.machine.speed_rpm)
-    sliding = any(iso.switching for iso in system.isolators)
+    full = assemble(parts, configuration, omega)
+    sliding = any(iso.switching for iso in full.isolators)
     worst, which = -np.inf, ""
     for lin in (LINEARISATIONS if sliding else ("slide+",)):
-        real = float(modes_at(eigen_model(parts, system.configuration, lin), omega).max_real)
+        matrices = linearised_matrices(full, lin)
+        key = arrays_digest(*matrices) if cache is not None else ""
+        real = cache.get(key) if cache is not None else None
+        if real is None:
+            real = linear_max_real(*matrices)
+            if cache is not None:
+                cache[key] = real
+                while len(cache) > STABILITY_CACHE_SIZE:  # the oldest first
+                    cache.pop(next(iter(cache)))
         if real > worst:
             worst, which = real, (lin if sliding else "none")
     return {"linear_stable": bool(worst <= 0.0), "linear_max_real_1_s": worst, "linear_linearisation": which}
 
 
-def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float) -> dict:
+def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float,
+              stability_cache: "MutableMapping[str, float] | None" = None) -> dict:
     """The peak table's row (docs/model.md section 7): the columns of :data:`rfbi_cli.outputs.OUTPUT_COLUMNS`,
-    with the per-disk and per-bearing ones for the config's machine (:func:`equipment_counts`)."""
+    with the per-disk and per-bearing ones for the config's machine (:func:`equipment_counts`);
+    ``stability_cache`` that of :func:`linear_stability`."""
     pk, fin = res.peaks, res.final
 
     def peak(name: str) -> float:
@@ -128,7 +153,7 @@ def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float)
         "peak_journal_ratio": journal,
         "journal_contact": bool(np.isfinite(journal) and journal > 1.0),
         **equipment_peaks(pk, parts, equipment_counts(cfg)),
-        **linear_stability(system, cfg),
+        **linear_stability(parts, system.configuration, rpm_to_rad_s(cfg.machine.speed_rpm), stability_cache),
         "bounded": res.bounded,
         "status": res.status,
         "message": res.message,
@@ -185,7 +210,8 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
              excitation: Excitation | None = None, parts: Parts | None = None,
              base_dir: Path | None = None, time_limit: float | None = None,
              system_cache: "MutableMapping | None" = None,
-             phase_cache: "MutableMapping | None" = None) -> list[CaseResult]:
+             phase_cache: "MutableMapping | None" = None,
+             stability_cache: "MutableMapping | None" = None) -> list[CaseResult]:
     """Run every configuration of one case and return their peaks.
 
     ``system_cache`` (a mapping owned by the caller, e.g. a sweep's worker) keeps the
@@ -193,7 +219,9 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
     building, isolators and speed are the same (a sweep over the record's scale, say);
     the rotor basis of ``solver.rotor_modes`` is kept there too (:func:`coupled_system`);
     ``phase_cache`` lends the exact integrator the decomposition of any phase it has met
-    with the same matrices in another case.
+    with the same matrices in another case; ``stability_cache`` keeps the linear stability
+    of every linearised system met (:func:`linear_stability`; without one, the
+    configurations of this call share theirs).
     """
     for c in configurations:
         if c not in CONFIGURATIONS:
@@ -211,6 +239,7 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
     omega = rpm_to_rad_s(cfg.machine.speed_rpm)
     # the rotor basis, once per rotor and speed: kept with the systems when the caller keeps them
     bases = system_cache if system_cache is not None else {}
+    stability = stability_cache if stability_cache is not None else {}
     out = []
     with one_blas_thread():
         for conf in configurations:
@@ -225,7 +254,7 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
             t0 = time.perf_counter()
             res = method.solve(system, exc)
             wall = time.perf_counter() - t0
-            out.append(CaseResult(conf, peaks_row(res, system, cfg, wall), res, system))
+            out.append(CaseResult(conf, peaks_row(res, system, cfg, wall, stability), res, system))
     return out
 
 

@@ -181,6 +181,21 @@ def max_real_part(model: EigenModel, omega: float) -> float:
     return growth_rate(np.linalg.eigvals(state_matrix(*model.matrices(omega))))
 
 
+def linear_max_real(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> float:
+    """The largest real part of the system ``(M, C, K)``: :attr:`Modes.max_real` of
+    :func:`modes_at` bit for bit, without what else a mode needs (whirl, energy shares,
+    sorting: half of :func:`modes_at`'s cost).
+
+    numpy's ``eig``, whose eigenvectors are dropped, and not ``eigvals``: LAPACK's
+    eigenvalues-only path reorders the QR iteration's work, and on the coupled systems the
+    least-damped rotor mode (|lambda| ~ 1e3, real part ~ -0.08 1/s) is ill-conditioned
+    enough that the two differ by up to 2e-7 relative (1e-8 1/s) in its real part: within
+    what the number means, but not the value the eigen analysis and the result tables hold.
+    """
+    lam = np.linalg.eig(state_matrix(M, C, K)).eigenvalues
+    return growth_rate(lam[lam.imag > -OVERDAMPED_TOL])
+
+
 def _ranked_eigenvalues(model: EigenModel, omega: float) -> np.ndarray:
     """Eigenvalues (one per conjugate pair) sorted by natural frequency, as in :func:`modes_at`."""
     lam = np.linalg.eigvals(state_matrix(*model.matrices(omega)))

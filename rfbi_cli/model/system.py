@@ -336,15 +336,7 @@ class Phase:
 
     @classmethod
     def build(cls, sys: CoupledSystem, phases: tuple[int, ...]) -> "Phase":
-        f = sys.free_dofs(phases)
-        M = sys.M[np.ix_(f, f)].copy()
-        C = sys.C[np.ix_(f, f)]
-        K = sys.K[np.ix_(f, f)]
-        Bu = np.column_stack([-sys.Px[f], -sys.Py[f], np.zeros(len(f))])
-        pos = {d: i for i, d in enumerate(f)}
-        for j, ph, iso in zip(sys.isolator_dofs, phases, sys.isolators):
-            if j in pos:
-                iso.modify_phase(ph, M, Bu, pos[j], sys.normal[f], K)
+        f, M, C, K, Bu = phase_matrices(sys, phases)
         lu = sla.lu_factor(M)
         Ax = -sla.lu_solve(lu, np.hstack([K, C]))
         Au = sla.lu_solve(lu, Bu)
@@ -388,6 +380,21 @@ class Phase:
             Cs = Cs + Aa[:, f] @ self.As
         self._maps = (Cx, Du, Cs)
         return self._maps
+
+
+def phase_matrices(sys: CoupledSystem, phases: Sequence[int]) -> tuple[np.ndarray, ...]:
+    """``(free, M, C, K, Bu)`` of one phase (:class:`Phase`): the equations on its free DOFs
+    with the isolators' terms (:meth:`~.isolators.IsolatorType.modify_phase`) added; new arrays."""
+    f = sys.free_dofs(phases)
+    M = sys.M[np.ix_(f, f)].copy()
+    C = sys.C[np.ix_(f, f)]
+    K = sys.K[np.ix_(f, f)]
+    Bu = np.column_stack([-sys.Px[f], -sys.Py[f], np.zeros(len(f))])
+    pos = {d: i for i, d in enumerate(f)}
+    for j, ph, iso in zip(sys.isolator_dofs, phases, sys.isolators):
+        if j in pos:
+            iso.modify_phase(ph, M, Bu, pos[j], sys.normal[f], K)
+    return f, M, C, K, Bu
 
 
 def assemble(parts: Parts, configuration: str, omega: float) -> CoupledSystem:
@@ -470,6 +477,13 @@ def linearised_phase(sys: CoupledSystem, linearisation: str = "slide+") -> tuple
     with sgn = +1 (free if mu = 0); or all held (``stick``), sliding the other way
     (``slide-``), or sliding without friction (``free``)."""
     return tuple(iso.linearised_phase(linearisation) for iso in sys.isolators)
+
+
+def linearised_matrices(sys: CoupledSystem, linearisation: str = "slide+") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(M, C, K)`` of the linearisation ``linearisation`` of the full system ``sys`` at its
+    speed: those :func:`eigen_model`'s ``matrices(sys.omega)`` gives, bit for bit."""
+    _, M, C, K, _ = phase_matrices(sys, linearised_phase(sys, linearisation))
+    return M, C, K
 
 
 def eigen_model(parts: Parts, configuration: str, linearisation: str = "slide+"):  # -> EigenModel

@@ -51,6 +51,10 @@ class UnitTask:
 _SYSTEMS: dict = {}
 #: Phase decompositions by the phase's matrices (shared across cases that differ elsewhere).
 _PHASES: dict = {}
+#: The largest real part of every linearised system met, by its matrices
+#: (:func:`rfbi_cli.case.simulate.linear_stability`: the stick and free linearisations of
+#: every friction coefficient are one).
+_STABILITY: dict = {}
 #: Excitations by their ``excitation`` section (as JSON) and base directory: the 8 most
 #: recently used.
 _EXCITATIONS: dict = {}
@@ -117,7 +121,8 @@ def run_unit(task: UnitTask) -> dict[str, Any]:
         exc = _excitation(cfg, task.base_dir)
         history = task.history_path is not None or task.spectra is not None
         cases = run_case(cfg, [task.configuration], history=history, excitation=exc,
-                         time_limit=task.time_limit, system_cache=_SYSTEMS, phase_cache=_PHASES)
+                         time_limit=task.time_limit, system_cache=_SYSTEMS, phase_cache=_PHASES,
+                         stability_cache=_STABILITY)
         while len(_SYSTEMS) > 16:  # least recently added first
             _SYSTEMS.pop(next(iter(_SYSTEMS)))
         row = cases[0].row
