@@ -14,7 +14,15 @@ from rfbi_cli.config import load_config
 from rfbi_cli.model.eigen import modes_at
 from rfbi_cli.model.isolators import LINEARISATIONS
 from rfbi_cli.model.system import CONFIGURATIONS, assemble, eigen_model, linearised_matrices
+from rfbi_cli.threads import one_blas_thread
 from rfbi_cli.units import rpm_to_rad_s
+
+
+@pytest.fixture(autouse=True)
+def _one_blas_thread():
+    """As a run computes them (and fast: these are 130 x 130 eigenproblems)."""
+    with one_blas_thread():
+        yield
 
 #: Each isolator type with the keys it needs (both sites get it).
 TYPES = {
