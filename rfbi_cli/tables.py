@@ -5,15 +5,16 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any
 
 from .errors import InputError
 from .io import atomic_write, metadata_json
 
 #: Key under which rfbi stores its JSON metadata in a Parquet file's schema.
 META_KEY = b"rfbi"
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def write_table(frame: pd.DataFrame, path: str | Path, metadata: Mapping[str, Any] | None = None) -> Path:

@@ -181,6 +181,8 @@ class ProcessExecutor:
                             row = None
                         if row is not None:
                             w.task = None
+                            if queue:  # its next task before the caller handles the row (writes a part...)
+                                w.give(queue.popleft())
                             yield task, row
                             continue
                     if not w.proc.is_alive():

@@ -31,17 +31,18 @@ import json
 import sys
 from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 import pyarrow as pa
-import pyarrow.compute as pc
 
 from ..config.schema import Spectra
 from ..errors import InputError
 from ..io import metadata_json
 from .store import ResultStore, part_metadata, read_part
+
+if TYPE_CHECKING:  # pandas and pyarrow.compute where they are used: a sweep without spectra needs neither
+    import pandas as pd
 
 #: The directory of the spectra table inside a results directory.
 SPECTRA_DIR = "_spectra"
@@ -139,6 +140,7 @@ def reconcile_spectra(out_dir: Path, spec: Spectra | None, done: dict[str, dict[
     st = spectra_store(out_dir)
     if spec is None and not st.dir.is_dir():
         return 0
+    import pyarrow.compute as pc
     tables = _tables(st, meta.get("table_id")) if st.dir.is_dir() else []
     want = spec_json(spec)
     keep = [t for t in tables if spec is None or part_metadata(t).get("spectra") == want]
@@ -189,6 +191,8 @@ def merge_spectra(out_dir: Path, shard_dirs: Sequence[Path], peaks: pd.DataFrame
                 spec = part_metadata(t).get("spectra") or spec
     if not tables:
         return 0
+    import pyarrow.compute as pc
+
     ok = peaks.loc[peaks["status"] == "ok", "unit_id"].unique().tolist()
     table = pa.concat_tables(tables)
     table = table.filter(pc.is_in(table.column("unit_id"), value_set=pa.array(ok, type=pa.string())))
@@ -207,6 +211,8 @@ def read_spectra(out_dir: str | Path, peaks: pd.DataFrame | None = None) -> pd.D
     Only the spectra of runs the peaks table holds with ``status = ok`` are returned (a
     kill between a batch's spectra and its peaks leaves spectra of runs without rows).
     """
+    import pandas as pd
+
     st = spectra_store(out_dir)
     tables = [t for _, t in st.tables()] if st.dir.is_dir() else []
     if not any(t.num_rows for t in tables):

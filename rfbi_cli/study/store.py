@@ -42,15 +42,17 @@ from collections import Counter
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
 from ..errors import InputError
 from ..io import PUBLIC, atomic_write, metadata_json, write_json
 from ..tables import META_KEY
+
+if TYPE_CHECKING:  # pandas is imported where a table is read as a frame (0.3 s a sweep does not need)
+    import pandas as pd
 
 #: A part: its sequence number and the first 16 hex digits of the SHA-256 of its bytes
 #: (parts written before the digest was named have none).
@@ -364,12 +366,37 @@ class ResultStore:
 
     def read(self) -> pd.DataFrame:
         """The table: every part, the last row of each (case, configuration) kept."""
+        import pandas as pd
+
         tables = self.tables()
         if not tables:
             raise InputError("no results table here (no part-*.parquet files)", str(self.dir))
         frame = pd.concat([t.to_pandas() for _, t in tables], ignore_index=True)
         frame = frame.drop_duplicates(KEY, keep="last")
         return frame.sort_values(["case_index", "configuration_index"], kind="stable").reset_index(drop=True)
+
+    def read_table(self, schema: pa.Schema) -> pa.Table:
+        """:meth:`read` as an Arrow table of ``schema``, without pandas (a sweep's last step,
+        its compaction, needs no frame): the same rows in the same order, and NaN stored as
+        null, as a frame converted back (``pa.Table.from_pandas``) has it."""
+        tables = self.tables()
+        if not tables:
+            raise InputError("no results table here (no part-*.parquet files)", str(self.dir))
+        table = pa.concat_tables([t for _, t in tables], promote_options="default")
+        keys = zip(*(table.column(k).to_pylist() for k in KEY))
+        last = sorted({k: i for i, k in enumerate(keys)}.values())  # each key's last row, in table order
+        case, conf = table.column("case_index").to_pylist(), table.column("configuration_index").to_pylist()
+        order = sorted(last, key=lambda i: (case[i] is None, case[i] or 0, conf[i] is None, conf[i] or 0))
+        table = table.take(order)
+        columns = []
+        for f in schema:
+            col = table.column(f.name).cast(f.type)
+            if pa.types.is_floating(f.type):
+                import pyarrow.compute as pc
+
+                col = pc.if_else(pc.is_nan(col), pa.scalar(None, f.type), col)
+            columns.append(col)
+        return pa.Table.from_arrays(columns, schema=schema)
 
     def metadata(self) -> dict[str, Any]:
         parts = self.files()

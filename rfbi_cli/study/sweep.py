@@ -461,8 +461,5 @@ def finish(store: ResultStore, schema: pa.Schema, meta: dict[str, Any], stage: s
     old = store.parts()
     if len(old) == 1 and store.metadata() == json.loads(metadata_json(meta)):
         return
-    rows = pa.Table.from_pylist([], schema=schema)
-    if old:
-        frame = store.read()
-        rows = pa.Table.from_pandas(frame[schema.names], schema=schema, preserve_index=False)
+    rows = store.read_table(schema) if old else pa.Table.from_pylist([], schema=schema)
     store.replace(rows, schema, meta, stage)

@@ -497,3 +497,33 @@ def test_temporary_files_of_a_killed_process_are_cleaned_at_the_next_run(ref, tm
         p.write_bytes(b"half")
     assert run("sweep", str(study(tmp_path)), "--out", str(out), "-q").returncode == 0
     assert not any(p.exists() for p in left)
+
+
+def test_the_compaction_keeps_what_a_frame_read_back_would(tmp_path):
+    """finish() compacts with Arrow alone (read_table): the rows, their order and every value
+    those of the table read as a frame and converted back (the earlier pandas compaction):
+    each key's last row, sorted by case and configuration, NaN stored as null, ints with nulls."""
+    import math
+
+    import pyarrow as pa
+
+    schema = pa.schema([("case_index", pa.int64()), ("case_id", pa.string()), ("configuration", pa.string()),
+                        ("configuration_index", pa.int64()), ("peak", pa.float64()), ("steps", pa.int64()),
+                        ("bounded", pa.bool_()), ("message", pa.string())])
+    store = ResultStore(tmp_path / "t")
+
+    def row(case, conf, peak, steps, bounded, message):
+        return {"case_index": case, "case_id": f"c{case}", "configuration": conf, "configuration_index": int(conf == "b"),
+                "peak": peak, "steps": steps, "bounded": bounded, "message": message}
+
+    store.write([row(2, "a", 1.5, 10, True, ""), row(0, "b", math.nan, None, None, None), row(1, "a", -0.0, 3, False, "x")],
+                schema, {"table_id": "t1"})
+    store.write([row(0, "a", 2.5, 7, True, "y"), row(2, "a", math.nan, 11, False, "again"), row(0, "b", 0.25, 1, True, "")],
+                schema, {"table_id": "t1"})
+    got = store.read_table(schema)
+    frame = store.read()
+    want = pa.Table.from_pandas(frame[schema.names], schema=schema, preserve_index=False)
+    assert got.replace_schema_metadata(None).equals(want.replace_schema_metadata(None))
+    assert got.column("case_id").to_pylist() == ["c0", "c0", "c1", "c2"]
+    assert got.column("peak").to_pylist() == [2.5, 0.25, -0.0, None]  # the later row of c2/a: NaN, stored as null
+    assert got.column("peak").null_count == 1 and got.column("steps").to_pylist() == [7, 1, 3, 11]
