@@ -33,14 +33,16 @@ import difflib
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
-import pandas as pd
 
 from ..errors import InputError
 from ..io import jsonable
 from ..outputs import RESULT_STATUSES
+
+if TYPE_CHECKING:  # pandas where a frame is checked: parsing a study's gates needs none
+    import pandas as pd
 
 Bound = Literal["max", "min"]
 SYMBOL = {"max": "<=", "min": ">="}
@@ -302,11 +304,15 @@ def study_gates(meta: Mapping[str, Any], results: str) -> list[Gate]:
 
 
 def numeric_columns(frame: pd.DataFrame) -> list[str]:
+    import pandas as pd
+
     return [str(c) for c in frame.columns if pd.api.types.is_numeric_dtype(frame[c])]
 
 
 def resolve(frame: pd.DataFrame, gates: Sequence[Gate], wheres: Sequence[str] = ()) -> None:
     """Check gates against a table: known numeric columns; each ``--where`` matches a row."""
+    import pandas as pd
+
     for item in wheres:
         col, value = parse_assignment(item, "where")
         if col not in frame.columns:
@@ -340,6 +346,8 @@ def resolve(frame: pd.DataFrame, gates: Sequence[Gate], wheres: Sequence[str] = 
 
 def _match(series: pd.Series, values: Sequence[Any], source: str | None, col: str,
            param: str | None = None) -> pd.Series:
+    import pandas as pd
+
     mask = pd.Series(False, index=series.index)
     if pd.api.types.is_bool_dtype(series):
         for v in values:
@@ -388,6 +396,8 @@ def evaluate(frame: pd.DataFrame, gates: Sequence[Gate], configurations: Sequenc
 
 def _evaluate(frame: pd.DataFrame, gates: Sequence[Gate], configurations: Sequence[str], parameters: Sequence[str],
               allow_failures: bool = False) -> list[Outcome]:
+    import pandas as pd
+
     confs = list(configurations) or [str(c) for c in pd.unique(frame["configuration"])]
     status = frame["status"].astype(str) if "status" in frame else pd.Series("ok", index=frame.index)
     out = []

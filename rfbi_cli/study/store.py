@@ -51,7 +51,7 @@ from ..errors import InputError
 from ..io import PUBLIC, atomic_write, metadata_json, write_json
 from ..tables import META_KEY
 
-if TYPE_CHECKING:  # pandas is imported where a table is read as a frame (0.3 s a sweep does not need)
+if TYPE_CHECKING:  # pandas where a table is read as a frame: a sweep's start needs none (0.3 s)
     import pandas as pd
 
 #: A part: its sequence number and the first 16 hex digits of the SHA-256 of its bytes
@@ -376,9 +376,9 @@ class ResultStore:
         return frame.sort_values(["case_index", "configuration_index"], kind="stable").reset_index(drop=True)
 
     def read_table(self, schema: pa.Schema) -> pa.Table:
-        """:meth:`read` as an Arrow table of ``schema``, without pandas (a sweep's last step,
-        its compaction, needs no frame): the same rows in the same order, and NaN stored as
-        null, as a frame converted back (``pa.Table.from_pandas``) has it."""
+        """:meth:`read` as an Arrow table of ``schema``, without a frame (a sweep's
+        compaction): the same rows in the same order, and NaN stored as null, as a frame
+        converted back (``pa.Table.from_pandas``) has it."""
         tables = self.tables()
         if not tables:
             raise InputError("no results table here (no part-*.parquet files)", str(self.dir))
