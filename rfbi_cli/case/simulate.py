@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, MutableMapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
@@ -124,10 +125,10 @@ def linear_stability(parts: Parts, configuration: str, omega: float,
 
 
 def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float,
-              stability_cache: "MutableMapping[str, float] | None" = None) -> dict:
+              stability: "Mapping | None" = None) -> dict:
     """The peak table's row (docs/model.md section 7): the columns of :data:`rfbi_cli.outputs.OUTPUT_COLUMNS`,
     with the per-disk and per-bearing ones for the config's machine (:func:`equipment_counts`);
-    ``stability_cache`` that of :func:`linear_stability`."""
+    ``stability``: the system's :func:`linear_stability` when already known."""
     pk, fin = res.peaks, res.final
 
     def peak(name: str) -> float:
@@ -153,7 +154,8 @@ def peaks_row(res: SolveResult, system: CoupledSystem, cfg: Config, wall: float,
         "peak_journal_ratio": journal,
         "journal_contact": bool(np.isfinite(journal) and journal > 1.0),
         **equipment_peaks(pk, parts, equipment_counts(cfg)),
-        **linear_stability(parts, system.configuration, rpm_to_rad_s(cfg.machine.speed_rpm), stability_cache),
+        **(stability if stability is not None else
+           linear_stability(parts, system.configuration, rpm_to_rad_s(cfg.machine.speed_rpm))),
         "bounded": res.bounded,
         "status": res.status,
         "message": res.message,
@@ -211,7 +213,8 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
              base_dir: Path | None = None, time_limit: float | None = None,
              system_cache: "MutableMapping | None" = None,
              phase_cache: "MutableMapping | None" = None,
-             stability_cache: "MutableMapping | None" = None) -> list[CaseResult]:
+             stability_cache: "MutableMapping | None" = None,
+             stability_beside: bool = False) -> list[CaseResult]:
     """Run every configuration of one case and return their peaks.
 
     ``system_cache`` (a mapping owned by the caller, e.g. a sweep's worker) keeps the
@@ -221,7 +224,9 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
     ``phase_cache`` lends the exact integrator the decomposition of any phase it has met
     with the same matrices in another case; ``stability_cache`` keeps the linear stability
     of every linearised system met (:func:`linear_stability`; without one, the
-    configurations of this call share theirs).
+    configurations of this call share theirs). With ``stability_beside`` the linear
+    stability is computed on a second thread while the solver runs (numpy's LAPACK releases
+    the GIL: ``rfbi run`` on an idle core; the same numbers).
     """
     for c in configurations:
         if c not in CONFIGURATIONS:
@@ -239,9 +244,10 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
     omega = rpm_to_rad_s(cfg.machine.speed_rpm)
     # the rotor basis, once per rotor and speed: kept with the systems when the caller keeps them
     bases = system_cache if system_cache is not None else {}
-    stability = stability_cache if stability_cache is not None else {}
+    cache = stability_cache if stability_cache is not None else {}
     out = []
-    with one_blas_thread():
+    with one_blas_thread(), _beside(stability_beside) as pool:
+        pending = {c: pool.submit(linear_stability, parts, c, omega, cache) for c in configurations} if pool else {}
         for conf in configurations:
             system = None
             if system_cache is not None:
@@ -254,8 +260,21 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
             t0 = time.perf_counter()
             res = method.solve(system, exc)
             wall = time.perf_counter() - t0
+            stability = pending[conf].result() if pool else linear_stability(parts, conf, omega, cache)
             out.append(CaseResult(conf, peaks_row(res, system, cfg, wall, stability), res, system))
     return out
+
+
+@contextmanager
+def _beside(wanted: bool):
+    """A one-thread pool (None unless ``wanted``), shut down on leaving."""
+    if not wanted:
+        yield None
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="rfbi-stability") as pool:
+        yield pool
 
 
 #: History columns beyond the output channels: the ground input and the isolators' phases.

@@ -127,11 +127,12 @@ def threshold(
 def _spectra_settings(cfg, out: Optional[Path]):
     """The floor spectra ``rfbi run`` computes: the config's ``spectra`` section, or its
     defaults when only ``--spectra FILE`` asks (None: none); ``floor_K`` checked."""
-    from ..case.floor_spectra import check_locations
     from ..config.schema import Spectra
 
     spec = cfg.spectra if cfg.spectra is not None else (Spectra() if out is not None else None)
     if spec is not None:
+        from ..case.floor_spectra import check_locations  # (a run without spectra does not import them)
+
         try:
             check_locations(spec, cfg.building.storeys)
         except InputError as err:
@@ -189,7 +190,8 @@ def run(
     confs = configuration or list(CONFIGURATIONS)
     base_dir = case.parent if case else None
     exc = make_excitation(cfg, base_dir)
-    cases = run_case(cfg, confs, history=history is not None or spec is not None, excitation=exc, base_dir=base_dir)
+    cases = run_case(cfg, confs, history=history is not None or spec is not None, excitation=exc, base_dir=base_dir,
+                     stability_beside=True)
     typer.echo(f"excitation: {exc.name}, {exc.duration:g} s; {cfg.machine.speed_rpm:g} rpm; "
                f"T_s = {cfg.building.period:g} s; method {cfg.solver.method}")
     typer.echo(format_peaks(cases, exc))

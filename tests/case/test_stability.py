@@ -130,10 +130,14 @@ def test_the_cache_key_separates_exactly_the_systems_whose_matrices_differ():
 
 def test_the_configurations_of_one_run_share_their_stability():
     """``run_case`` without a cache still shares one across its configurations: its rows are
-    those of separate calls, each with its own."""
+    those of separate calls, each with its own; computed beside the solver (``rfbi run``),
+    the same rows."""
     cfg = load_config(sets=["excitation.duration=0.5"])
     together = run_case(cfg)
-    for case in together:
+    beside = run_case(cfg, stability_beside=True)
+    for case, other in zip(together, beside):
         alone = run_case(cfg, [case.configuration])[0]
         for key in ("linear_stable", "linear_max_real_1_s", "linear_linearisation"):
-            assert case.row[key] == alone.row[key]
+            assert case.row[key] == alone.row[key] == other.row[key]
+        assert {k: v for k, v in case.row.items() if k != "wall_time_s"} == \
+            {k: v for k, v in other.row.items() if k != "wall_time_s"}
