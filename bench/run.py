@@ -43,6 +43,7 @@ from bench.memory_sweep import section_memory_sweep  # noqa: E402
 from bench.memory_worker import section_memory_worker  # noqa: E402
 from bench.results import read_results, write_results  # noqa: E402
 from bench.rotor_basis import section_rotor_basis  # noqa: E402
+from bench.run_process import section_run_process  # noqa: E402
 from bench.suite import section_suite  # noqa: E402
 from bench.sweep import section_sweep  # noqa: E402
 from bench.tables import markdown, table  # noqa: E402
@@ -61,6 +62,7 @@ SECTIONS: dict[str, tuple[Callable[[Context], dict[str, Any]], bool]] = {
     "rotor_basis": (section_rotor_basis, False),
     "exact_accuracy": (section_exact_accuracy, False),
     "eigen": (section_eigen, True),
+    "run_process": (section_run_process, True),
     "memory_worker": (section_memory_worker, True),
     "memory_sweep": (section_memory_sweep, False),
     "validate": (section_validate, True),

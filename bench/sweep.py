@@ -62,6 +62,33 @@ def machine_efficiency(repeats: int) -> dict[str, Any]:
     return {"alone_s": summary(alone), "together_s": summary(together), "efficiency": 2 * a / b}
 
 
+def command_efficiency(study: Path, tmp: Path, repeats: int) -> dict[str, Any]:
+    """``python -m rfbi_cli sweep STUDY --jobs J --quiet`` in fresh interpreters, J = 1 and 2
+    interleaved: the whole command's wall (imports, the kernels' load, planning, workers,
+    Parquet, the checks) and its efficiency, as a user sees it."""
+    import subprocess
+    import sys
+
+    from .context import ROOT, sub_env
+
+    walls: dict[int, list[float]] = {1: [], 2: []}
+    for k in range(repeats):
+        for jobs in (1, 2):
+            log(f"sweep: the command, repeat {k + 1}/{repeats}, --jobs {jobs}")
+            out = tmp / f"cmd-{jobs}"
+            shutil.rmtree(out, ignore_errors=True)
+            t0 = time.perf_counter()
+            p = subprocess.run([sys.executable, "-m", "rfbi_cli", "sweep", str(study), "--jobs", str(jobs), "--quiet",
+                                "--out", str(out)], cwd=ROOT, env=sub_env(), capture_output=True, text=True)
+            walls[jobs].append(time.perf_counter() - t0)
+            if p.returncode != 0:
+                raise RuntimeError(f"rfbi sweep exited {p.returncode}: {p.stderr.strip()[-500:]}")
+    return {"what": "python -m rfbi_cli sweep STUDY --jobs J --quiet, a fresh interpreter and directory each",
+            "jobs_1_s": summary(walls[1]), "jobs_2_s": summary(walls[2]),
+            "efficiency": statistics.median(walls[1]) / statistics.median(walls[2]),
+            "efficiency_per_pair": paired_ratio(walls[1], walls[2])}
+
+
 def section_sweep(ctx: Context) -> dict[str, Any]:
     """Sweep throughput (runs/s) at --jobs 1 and 2 on a small study, and the parallel efficiency."""
     from rfbi_cli.study.spec import load_study
@@ -90,6 +117,7 @@ def section_sweep(ctx: Context) -> dict[str, Any]:
                                    "rows_per_s": rows / st["median"], "cases_per_s": len(study.cases) / st["median"]}
         res["efficiency"] = res["jobs_2"]["runs_per_s"] / res["jobs_1"]["runs_per_s"]
         res["efficiency_per_pair"] = paired_ratio(walls[1], walls[2])
+        res["command"] = command_efficiency(study.path, tmp, ctx.repeats)
         log("sweep: the machine's own 2-core efficiency on a LAPACK loop")
         res["machine"] = machine_efficiency(ctx.repeats)
         return res

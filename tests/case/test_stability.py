@@ -17,29 +17,15 @@ from rfbi_cli.model.system import CONFIGURATIONS, assemble, eigen_model, lineari
 from rfbi_cli.threads import one_blas_thread
 from rfbi_cli.units import rpm_to_rad_s
 
+from ..model.test_isolator_types import TYPE_SETS as TYPES
+from ..model.test_isolator_types import both
+
 
 @pytest.fixture(autouse=True)
 def _one_blas_thread():
     """As a run computes them (and fast: these are 130 x 130 eigenproblems)."""
     with one_blas_thread():
         yield
-
-#: Each isolator type with the keys it needs (both sites get it).
-TYPES = {
-    "rfbi": ["mu=0.05"],
-    "pure_friction": ["mu=0.05"],
-    "lrb": [],
-    "lead_rubber": ["period=1.2649", "yield_ratio=0.05"],
-    "edf": ["mu=0.03"],
-    "friction_pendulum": ["mu=0.05"],
-}
-
-
-def both(kind: str, extra: list[str]) -> list[str]:
-    out = []
-    for site in ("machine", "building"):
-        out += [f"isolators.{site}.type={kind}"] + [f"isolators.{site}.{e}" for e in extra]
-    return out
 
 
 def by_modes_at(parts, configuration: str, omega: float) -> dict:
