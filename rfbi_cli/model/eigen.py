@@ -189,7 +189,7 @@ def linear_max_real(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> float:
     numpy's ``eig``, whose eigenvectors are dropped, and not ``eigvals``: LAPACK's
     eigenvalues-only path reorders the QR iteration's work, and on the coupled systems the
     least-damped rotor mode (|lambda| ~ 1e3, real part ~ -0.08 1/s) is ill-conditioned
-    enough that the two differ by up to 2e-7 relative (1e-8 1/s) in its real part: within
+    enough that the two differ by up to 5e-7 relative (1.6e-8 1/s) in its real part: within
     what the number means, but not the value the eigen analysis and the result tables hold.
     """
     lam = np.linalg.eig(state_matrix(M, C, K)).eigenvalues

@@ -272,7 +272,9 @@ class DaskExecutor:
                 try:
                     row = fut.result()
                 except Exception as exc:  # a task that killed its workers (KilledWorker) and the like
-                    if self._lost():
+                    # a comms error fetching the result is the cluster's connection, not the run (the
+                    # client may not call itself closed yet): the executor is lost, no failed row
+                    if self._lost() or type(exc).__name__ in _LOST_ERRORS:
                         raise ExecutorLost(self._lost_message()) from None
                     row = failed_row("failed", f"{type(exc).__name__}: {exc}")
                 fut.release()
