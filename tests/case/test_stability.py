@@ -94,8 +94,8 @@ def test_the_cache_key_separates_exactly_the_systems_whose_matrices_differ():
                 if not any(all(np.array_equal(a, b) for a, b in zip(mats, d)) for d in distinct):
                     distinct.append(mats)
     assert len(cache) == len(distinct)
-    # what the cache is for: mu is in the sliding linearisations' mass row only (and nowhere in
-    # an EDF's, whose plate strength is a load); stick and free of every friction coefficient are one
+    # what the cache is for: mu is in the sliding linearisations' mass row only (the RFBI's and,
+    # since its plate slides at mu N(t), the EDF's); stick and free of every friction coefficient are one
     def matrices(sets, conf, lin):
         cfg = load_config(sets=sets)
         return linearised_matrices(assemble(build_parts(cfg), conf, rpm_to_rad_s(cfg.machine.speed_rpm)), lin)
@@ -106,7 +106,8 @@ def test_the_cache_key_separates_exactly_the_systems_whose_matrices_differ():
     conf = "rotor-rfbi-structure-rfbi"
     for lin in LINEARISATIONS:
         assert same(matrices(variants[0], conf, lin), matrices(variants[1], conf, lin)) == (lin in ("stick", "free"))
-        assert same(matrices(both("edf", ["mu=0.03"]), conf, lin), matrices(both("edf", ["mu=0.08"]), conf, lin))
+        assert same(matrices(both("edf", ["mu=0.03"]), conf, lin),
+                    matrices(both("edf", ["mu=0.08"]), conf, lin)) == (lin in ("stick", "free"))
     # the all-stick system of every configuration is the fixed one
     for a, b in itertools.combinations(CONFIGURATIONS, 2):
         la = "stick" if a != "fixed" else "slide+"
