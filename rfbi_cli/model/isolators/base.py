@@ -71,6 +71,17 @@ class IsolatorType(Protocol):
     damping: float
     carried_mass: float
 
+    compiled_law: ClassVar[str | None]
+    """The friction law as the exact solver's compiled event path knows it (``"coulomb"``:
+    the RFBI's, :func:`~rfbi_cli.model.isolators.rfbi.next_phase`, with the parameters of
+    :meth:`law_parameters`), or None: a run with this isolator handles its events in
+    Python."""
+
+    def law_parameters(self) -> tuple[float, float]:
+        """The compiled law's parameters: the friction coefficient and the relative margin of
+        :meth:`marginal` (only asked where :attr:`compiled_law` is set)."""
+        ...
+
     @property
     def switching(self) -> bool:
         """False for an isolator that keeps one phase throughout (a linear spring-damper)."""

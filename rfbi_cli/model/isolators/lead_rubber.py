@@ -68,6 +68,8 @@ class LeadRubber:
     type_name: ClassVar[str] = "lead_rubber"
     phase_names: ClassVar[dict[int, str]] = {STICK: "elastic", SLIP_POS: "yield+", SLIP_NEG: "yield-"}
     parameters: ClassVar[tuple[str, ...]] = ("period", "damping", "post_yield_ratio", "yield_ratio")
+    #: Its series-slider law is not compiled: its runs handle their events in Python.
+    compiled_law: ClassVar[str | None] = None
 
     name: str
     stiffness: float

@@ -59,6 +59,8 @@ class RFBI:
     phase_names: ClassVar[dict[int, str]] = PHASE_NAMES
     #: The config keys of ``isolators.<site>`` this type reads (besides ``type`` and the mat's mass).
     parameters: ClassVar[tuple[str, ...]] = ("period", "damping", "mu")
+    #: The compiled event path implements this law (:class:`~.base.IsolatorType`).
+    compiled_law: ClassVar[str | None] = "coulomb"
 
     name: str
     stiffness: float
@@ -168,6 +170,11 @@ class RFBI:
     def next_phase(self, phase: int, force_needed: float, normal: float, velocity: float) -> int:
         """See :func:`next_phase`."""
         return next_phase(phase, self.mu, force_needed, normal, velocity)
+
+    def law_parameters(self) -> tuple[float, float]:
+        """``(mu, MARGIN)``: what the compiled event path needs of :meth:`next_phase`,
+        :meth:`event_phase` and :meth:`marginal`."""
+        return (self.mu, MARGIN)
 
     def marginal(self, force_needed: float, normal: float) -> bool:
         """``|F|`` within :data:`MARGIN` of ``mu N`` (and N > 0)."""

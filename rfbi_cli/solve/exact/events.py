@@ -117,6 +117,8 @@ class EventHandling:
         self.events += 1
         self.enter(new_key, st, u_e)
         self.last_Y = self.offer_point(self.m, st, self.y_entry)  # the right limit
+        if self.event_log is not None:
+            self.event_log.append((t_e, key, row, new_key))
 
     def resolve(self, key: tuple[int, ...], st: State, u: np.ndarray,
                 event: tuple[int, str] | None) -> tuple[tuple[int, ...], State]:

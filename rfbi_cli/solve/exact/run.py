@@ -30,6 +30,14 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
     """
 
     failure = FloatingPointError
+    #: The representation error's safety factor (the compiled event path reads it here).
+    floor_safety = FLOOR_SAFETY
+    #: The compiled event path (:mod:`.event_loop`) where the isolators support it; False: the
+    #: compiled sampling with the events handled in Python.
+    event_loop = True
+    #: Events to record as ``(time, phases before, switching row, phases after)`` in
+    #: :attr:`event_log` (tests; 0: none).
+    log_events = 0
 
     def __init__(self, system, excitation: Excitation, method):
         super().__init__(system, excitation, method.options)
@@ -56,6 +64,7 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         self.energy = EnergyAccount(system) if self.opts.energy else NoEnergy()
         self.y_entry = np.zeros(len(self.names))  # the outputs at the last entry into a phase (:meth:`enter`)
         self._force_maps: dict[tuple[int, ...], tuple] = {}
+        self.event_log: list | None = [] if self.log_events else None
 
     def mp(self, key: tuple[int, ...]) -> ModalPhase:
         if key not in self.modal:
@@ -157,14 +166,40 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         t, ax, ay = exc.t, exc.ax, exc.ay
         started = time.perf_counter()
         compiled = self.opts.compiled and self.history is None and not self.energy.active
+        loop = None
+        if compiled and self.event_loop:
+            from .event_loop import EventLoop, supported
+
+            if supported(self):
+                loop = EventLoop(self, self.log_events)
+        try:
+            self._march_with(loop, compiled, started)
+        finally:
+            if loop is not None:
+                loop.to_python()
+
+    def _march_with(self, loop, compiled: bool, started: float) -> None:
+        exc = self.exc
+        t, ax, ay = exc.t, exc.ax, exc.ay
         K = len(t) - 1
         k = 0
         event_interval, events_here = -1, 0
         while k < K:
             if self.opts.time_limit is not None and time.perf_counter() - started > self.opts.time_limit:
+                if loop is not None:
+                    loop.to_python()
                 self.status, self.message = "timeout", f"the case exceeded its time limit of {self.opts.time_limit:g} s at t = {self.t:.3f} s"
                 return
-            if compiled:
+            if loop is not None:
+                code, k = loop.run_block(k, min(K, k + 512))
+                if code == DIVERGED:
+                    self.status = "diverged"
+                    self.message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {self.t:.3f} s"
+                    return
+                if code == DONE:
+                    continue
+                # another interval length: this interval in Python (the run's attributes are current)
+            elif compiled:
                 code, k = self.advance_compiled(k, min(K, k + 512))
                 if code == DIVERGED:
                     self.status = "diverged"
