@@ -11,10 +11,12 @@ slips' offset, the outputs, the representation error) and the right limit into t
 peaks; then it marches on. The candidates of the peaks' final search are kept with the
 phase and the entry they belong to (the Python side turns them into segments).
 
-Phase data live in two typed lists indexed by a phase's number (:func:`phase_index`):
-``modal`` (the tuple of :data:`MODAL_FIELDS` of a decomposed phase) and ``forces`` (the
-two rows ``stick_force``, ``normal`` of every isolator on the phase's direct maps, which
-the resolution reads for phases that need no decomposition). Where the loop needs a
+Phase data live in flat buffers (one per dtype; per phase and field an offset and a
+shape: no typed list, whose machinery costs half a second to load in every process),
+indexed by a phase's number (:func:`phase_index`): the :data:`MODAL_FIELDS` of a
+decomposed phase, and the force rows (the two rows ``stick_force``, ``normal`` of every
+isolator on the phase's direct maps, which the resolution reads for phases that need no
+decomposition). Where the loop needs a
 phase whose data are not packed yet it returns (:data:`NEED_MODAL`, :data:`NEED_FORCE`)
 with the event pending; the caller packs it (a decomposition only when the phase is
 entered) and calls again, and the pending event is resolved from its saved state.
@@ -24,7 +26,6 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
-from numba.typed import List
 
 from .kernels import advance, take_point
 
@@ -46,7 +47,7 @@ MAX_SWITCHES = 50
 N_SI = 19
 #: The float state ``sf``: the current time, the pending event's time.
 F_T, F_PEND_T = 0, 1
-#: The fields of a decomposed phase's tuple in ``modal``.
+#: The fields of a decomposed phase (the tuple :func:`_phase` returns).
 MODAL_FIELDS = ("lam", "Bm", "Cmr", "Cmi", "Du", "Ssel", "Sm", "Su", "absS", "maxS", "absB", "maxB",
                 "Er", "Ei", "P1r", "P1i", "P2r", "P2i", "fgrid", "Vinv", "V", "free", "stuck", "Cx", "Cs",
                 "sw_iso", "sw_kind")
@@ -70,19 +71,39 @@ def phase_key(p: int, n_iso: int) -> tuple[int, ...]:
     return tuple(out)
 
 
-@njit(cache=True, nogil=True)
-def new_list(item, n):  # pragma: no cover - compiled
-    """A typed list of ``n`` copies of ``item`` (built here, so that no list method compiles
-    at run time in the interpreter)."""
-    out = List()
-    for _ in range(n):
-        out.append(item)
-    return out
+#: How each field of :data:`MODAL_FIELDS` is stored: complex (c), float (f) or integer (i),
+#: one or two dimensions.
+MODAL_KINDS = ("c1", "c2", "f2", "f2", "f2", "f2", "c2", "f2", "f2", "f1", "f2", "f1", "f2", "f2", "f2", "f2",
+               "f2", "f2", "f1", "c2", "c2", "i1", "i1", "f2", "f2", "i1", "i1")
+#: The force rows' fields: free DOFs, Cx, Du, Cs (two rows per isolator), stuck DOFs.
+FORCE_KINDS = ("i1", "f2", "f2", "f2", "i1")
 
 
 @njit(cache=True, nogil=True)
-def set_item(lst, i, item):  # pragma: no cover - compiled
-    lst[i] = item
+def _v1(buf, lo, sh, p, i):  # pragma: no cover - compiled
+    """Field ``i`` of phase ``p`` as a view of a flat buffer (one dimension)."""
+    a = lo[p, i]
+    return buf[a:a + sh[p, i, 0]]
+
+
+@njit(cache=True, nogil=True)
+def _v2(buf, lo, sh, p, i):  # pragma: no cover - compiled
+    """Field ``i`` of phase ``p`` as a view of a flat buffer (two dimensions)."""
+    a = lo[p, i]
+    r, c = sh[p, i, 0], sh[p, i, 1]
+    return buf[a:a + r * c].reshape((r, c))
+
+
+@njit(cache=True, nogil=True)
+def _phase(p, mf, mc, mi, lo, sh):  # pragma: no cover - compiled
+    """The tuple of :data:`MODAL_FIELDS` of phase ``p`` (views of the flat buffers)."""
+    return (_v1(mc, lo, sh, p, 0), _v2(mc, lo, sh, p, 1), _v2(mf, lo, sh, p, 2), _v2(mf, lo, sh, p, 3),
+            _v2(mf, lo, sh, p, 4), _v2(mf, lo, sh, p, 5), _v2(mc, lo, sh, p, 6), _v2(mf, lo, sh, p, 7),
+            _v2(mf, lo, sh, p, 8), _v1(mf, lo, sh, p, 9), _v2(mf, lo, sh, p, 10), _v1(mf, lo, sh, p, 11),
+            _v2(mf, lo, sh, p, 12), _v2(mf, lo, sh, p, 13), _v2(mf, lo, sh, p, 14), _v2(mf, lo, sh, p, 15),
+            _v2(mf, lo, sh, p, 16), _v2(mf, lo, sh, p, 17), _v1(mf, lo, sh, p, 18), _v2(mc, lo, sh, p, 19),
+            _v2(mc, lo, sh, p, 20), _v1(mi, lo, sh, p, 21), _v1(mi, lo, sh, p, 22), _v2(mf, lo, sh, p, 23),
+            _v2(mf, lo, sh, p, 24), _v1(mi, lo, sh, p, 25), _v1(mi, lo, sh, p, 26))
 
 
 @njit(cache=True, nogil=True)
@@ -101,9 +122,11 @@ def _with(p, j, code):  # pragma: no cover - compiled
 @njit(cache=True, nogil=True)
 def _force_normal(forces, p, j, z, v, u, out):  # pragma: no cover - compiled
     """The force holding isolator ``j`` needs and its normal force in phase ``p``
-    (:meth:`rfbi_cli.solve.exact.events.EventHandling.force_and_normal`) into ``out``."""
-    fr = forces[p]
-    free, Cx, Du, Cs, stuck = fr[0], fr[1], fr[2], fr[3], fr[4]
+    (:meth:`rfbi_cli.solve.exact.events.EventHandling.force_and_normal`) into ``out``;
+    ``forces`` the flat buffers of the force rows (floats, integers, offsets, shapes)."""
+    ff, fi, lo, sh = forces
+    free, Cx, Du, Cs, stuck = _v1(fi, lo, sh, p, 0), _v2(ff, lo, sh, p, 1), _v2(ff, lo, sh, p, 2), \
+        _v2(ff, lo, sh, p, 3), _v1(fi, lo, sh, p, 4)
     nf = free.shape[0]
     for rr in range(2):
         r = 2 * j + rr
@@ -269,7 +292,7 @@ def enter(ph, z, v, u, off, y_entry, floor_safety):  # pragma: no cover - compil
 
 
 @njit(cache=True, nogil=True)
-def march(k1, t, ax, ay, h, modal, has_modal, forces, has_force, law, mu, margin, iso_dof, floor_safety,
+def march(k1, t, ax, ay, h, mf, mc, mi, mlo, msh, has_modal, ff, fi, flo, fsh, has_force, law, mu, margin, iso_dof, floor_safety,
           si, sf, eta_buf, floor_buf, z, v, off, last_y, y_entry, pend_z, pend_v, pend_u,
           peak, ptime, qrows, jx, jy, jpeak, jtime, normal_idx, min_normal, lim_idx, lim_val, xtol_rel,
           sc_q, sc_k, sc_ts, sc_lo, sc_hi, sc_u, sc_eta, sc_n,
@@ -284,8 +307,9 @@ def march(k1, t, ax, ay, h, modal, has_modal, forces, has_force, law, mu, margin
     n_ch = qrows.shape[0]
     n_out = off.shape[0]
     cap_sc = sc_u.shape[0]
+    forces = (ff, fi, flo, fsh)
     p = si[S_PHASE]
-    ph = modal[p]
+    ph = _phase(p, mf, mc, mi, mlo, msh)
     mr = ph[0].shape[0]
     eta = eta_buf[:mr].copy()
     floor = floor_buf[:ph[5].shape[0]].copy()
@@ -314,7 +338,7 @@ def march(k1, t, ax, ay, h, modal, has_modal, forces, has_force, law, mu, margin
             si[S_QUIET] = 1 if p_new == p_old else 0
             si[S_EVENTS] += 1
             p = p_new
-            ph = modal[p]
+            ph = _phase(p, mf, mc, mi, mlo, msh)
             mr = ph[0].shape[0]
             eta, floor = enter(ph, z, v, pend_u, off, y_entry, floor_safety)
             si[S_PHASE] = p
@@ -446,3 +470,51 @@ def _save(eta, eta_buf, floor, floor_buf):  # pragma: no cover - compiled
         eta_buf[i] = eta[i]
     for i in range(floor.shape[0]):
         floor_buf[i] = floor[i]
+
+
+def _flush_if_kernels_changed() -> None:
+    """numba's cache of :func:`march` is keyed by this file's stamp alone, yet it compiles
+    :func:`.kernels.advance` into itself: after an edit of kernels.py (a merge, an upgrade)
+    the cached march would run the old advance. So the digest of kernels.py is kept beside
+    the cache, and the cached march is dropped when it changes."""
+    import hashlib
+    import os
+
+    from . import kernels
+
+    try:
+        with open(kernels.__file__, "rb") as f:
+            digest = hashlib.sha1(f.read()).hexdigest()
+        stamp = os.path.join(march._cache.cache_path, "event_kernels.kernels-digest")
+        try:
+            with open(stamp) as f:
+                if f.read() == digest:
+                    return
+        except OSError:
+            pass
+        march._cache.flush()
+        with open(stamp, "w") as f:
+            f.write(digest)
+    except (OSError, AttributeError):
+        pass  # no writable cache: nothing is kept to go stale
+
+
+_flush_if_kernels_changed()
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) :func:`march`, e.g. before forking workers
+    (:func:`.kernels.warm_up` calls it)."""
+    i0, f0, c0 = np.zeros(0, np.int64), np.zeros(0), np.zeros(0, complex)
+    si = np.zeros(N_SI, np.int64)
+    si[S_K] = 1  # k >= k1: returns at once
+    lo, sh = np.zeros((1, len(MODAL_KINDS)), np.int64), np.zeros((1, len(MODAL_KINDS), 2), np.int64)
+    flo, fsh = np.zeros((1, len(FORCE_KINDS)), np.int64), np.zeros((1, len(FORCE_KINDS), 2), np.int64)
+    c2 = np.zeros((1, 1), complex)
+    march(1, np.zeros(2), np.zeros(2), np.zeros(2), 1.0, f0, c0, i0, lo, sh, np.zeros(1, np.uint8), f0, i0, flo, fsh,
+          np.zeros(1, np.uint8), i0, f0, f0, i0, 4.0, si, np.zeros(2), np.zeros(1, complex), f0.copy(), f0.copy(),
+          f0.copy(), f0.copy(), f0.copy(), f0.copy(), f0.copy(), f0.copy(), np.zeros(3), f0.copy(), f0.copy(), i0, i0,
+          i0, f0.copy(), f0.copy(), i0, f0.copy(), np.zeros((0, 2), np.int64), f0, 1e-9,
+          i0.copy(), i0.copy(), f0.copy(), f0.copy(), f0.copy(), f0.copy(), c2, np.zeros(1, np.int64),
+          i0.copy(), i0.copy(), f0.copy(), f0.copy(), f0.copy(), f0.copy(), c2.copy(), i0.copy(), i0.copy(),
+          np.zeros((1, 0)), np.zeros(1, np.int64), np.zeros((0, 4), np.int64), np.zeros((0, 4)))

@@ -31,20 +31,37 @@ def supported(run) -> bool:
     return all(getattr(iso, "compiled_law", None) == COULOMB_LAW for iso in run.isos)
 
 
-def _c(a, dtype=float) -> np.ndarray:
-    return np.ascontiguousarray(np.asarray(a, dtype=dtype))
+class FlatPhases:
+    """Per-phase arrays in flat buffers, one per dtype (complex ``c``, float ``f``, integer
+    ``i``), with each field's offset and shape per phase (``lo``, ``sh``): what
+    :func:`..event_kernels._v1` and ``_v2`` read views of. The buffers grow by doubling."""
 
+    def __init__(self, n_phase: int, kinds: tuple[str, ...]):
+        self.kinds = kinds
+        self.bufs = {"c": np.zeros(4096, complex), "f": np.zeros(8192), "i": np.zeros(1024, np.int64)}
+        self.used = {"c": 0, "f": 0, "i": 0}
+        self.lo = np.zeros((n_phase, len(kinds)), np.int64)
+        self.sh = np.zeros((n_phase, len(kinds), 2), np.int64)
+        self.has = np.zeros(n_phase, np.uint8)
 
-def _empty_modal() -> tuple:
-    f1, f2 = np.zeros(0), np.zeros((0, 0))
-    c1, c2 = np.zeros(0, complex), np.zeros((0, 0), complex)
-    i1 = np.zeros(0, np.int64)
-    return (c1, c2, f2, f2, f2, f2, c2, f2, f2, f1, f2, f1, f2, f2, f2, f2, f2, f2, f1, c2, c2, i1, i1, f2, f2, i1, i1)
-
-
-def _empty_force() -> tuple:
-    i1, f2 = np.zeros(0, np.int64), np.zeros((0, 0))
-    return (i1, f2, f2, f2, i1)
+    def put(self, p: int, fields: tuple) -> None:
+        """Phase ``p``'s fields (in the order of :attr:`kinds`) copied in."""
+        for i, (kind, a) in enumerate(zip(self.kinds, fields)):
+            d, nd = kind[0], int(kind[1])
+            dtype = {"c": complex, "f": float, "i": np.int64}[d]
+            a = np.asarray(a, dtype=dtype)
+            assert a.ndim == nd, (i, a.shape)
+            n, at = a.size, self.used[d]
+            buf = self.bufs[d]
+            if at + n > len(buf):
+                grown = np.zeros(max(2 * len(buf), at + n), dtype)
+                grown[:at] = buf[:at]
+                self.bufs[d] = buf = grown
+            buf[at:at + n] = a.ravel()
+            self.used[d] = at + n
+            self.lo[p, i] = at
+            self.sh[p, i, :nd] = a.shape
+        self.has[p] = 1
 
 
 class EventLoop:
@@ -88,10 +105,8 @@ class EventLoop:
         self.ent_p = np.zeros(512, np.int64)
         self.trans = np.zeros((self.n_iso, 4), np.int64)
         self.log = np.zeros((log_capacity, 4))
-        self.modal = ek.new_list(_empty_modal(), self.n_phase)
-        self.forces = ek.new_list(_empty_force(), self.n_phase)
-        self.has_modal = np.zeros(self.n_phase, np.uint8)
-        self.has_force = np.zeros(self.n_phase, np.uint8)
+        self.modal = FlatPhases(self.n_phase, ek.MODAL_KINDS)
+        self.forces = FlatPhases(self.n_phase, ek.FORCE_KINDS)
         self.stale = True
 
     # ------------------------------------------------------------------ phase data
@@ -103,31 +118,25 @@ class EventLoop:
         grid = m.grid_red(self.h, self.n_sub)
         free, Cx, Du, Cs, stuck = run.direct_maps(key)
         rows = run.switch_rows(key)
-        item = (_c(m.lam[m.red], complex), _c(m.Bm_red, complex), _c(m.Cm_red_re), _c(m.Cm_red_im), _c(m.Du),
-                _c(run.ssel(key)).reshape(len(rows), len(run.names)), _c(Sm, complex).reshape(len(rows), len(m.red)),
-                _c(Su).reshape(len(rows), 3), _c(absS).reshape(len(rows), len(m.red)), _c(maxS),
-                _c(absB).reshape(-1, len(m.red)), _c(maxB), *(_c(g) for g in grid),
-                _c(run.fgrid(m, self.h, self.n_sub)), _c(m.Vinv_red, complex), _c(m.V_red, complex),
-                _c(free, np.int64), _c(stuck, np.int64), _c(Cx), _c(Cs).reshape(len(run.names), len(stuck)),
-                np.array([j for j, _ in rows], np.int64), np.array([ek.KINDS[kind] for _, kind in rows], np.int64))
-        p = ek.phase_index(key)
-        ek.set_item(self.modal, p, item)
-        self.has_modal[p] = 1
+        n_sw, mr, n_out = len(rows), len(m.red), len(run.names)
+        self.modal.put(ek.phase_index(key), (
+            m.lam[m.red], m.Bm_red, m.Cm_red_re, m.Cm_red_im, m.Du, np.reshape(run.ssel(key), (n_sw, n_out)),
+            np.reshape(Sm, (n_sw, mr)), np.reshape(Su, (n_sw, 3)), np.reshape(absS, (n_sw, mr)), maxS,
+            np.reshape(absB, (-1, mr)), maxB, *grid, run.fgrid(m, self.h, self.n_sub), m.Vinv_red, m.V_red,
+            free, stuck, Cx, np.reshape(Cs, (n_out, len(stuck))),
+            [j for j, _ in rows], [ek.KINDS[kind] for _, kind in rows]))
 
     def pack_force(self, key: tuple[int, ...]) -> None:
         """A phase's force rows (``stick_force``, ``normal`` of each isolator) into ``forces``."""
         free, Cx, Du, Cs, stuck = self.run.force_maps(key)
-        item = (_c(free, np.int64), _c(Cx), _c(Du), _c(Cs).reshape(2 * self.n_iso, len(stuck)), _c(stuck, np.int64))
-        p = self.ek.phase_index(key)
-        self.ek.set_item(self.forces, p, item)
-        self.has_force[p] = 1
+        self.forces.put(self.ek.phase_index(key), (free, Cx, Du, np.reshape(Cs, (2 * self.n_iso, len(stuck))), stuck))
 
     # ------------------------------------------------------------------ state
     def from_python(self) -> None:
         """The run's current state into the loop's arrays (the candidate store empty)."""
         run, ek, si = self.run, self.ek, self.si
         p = ek.phase_index(run.key)
-        if not self.has_modal[p]:
+        if not self.modal.has[p]:
             self.pack_modal(run.key)
         m = run.mp(run.key)
         si[:] = 0
@@ -226,8 +235,9 @@ class EventLoop:
         exc = run.exc
         tr = run.tracker
         while True:
-            code = ek.march(k_stop, exc.t, exc.ax, exc.ay, self.h, self.modal, self.has_modal, self.forces,
-                            self.has_force, self.law, self.mu, self.margin, self.iso_dof, run.floor_safety, si, self.sf,
+            M, F = self.modal, self.forces
+            code = ek.march(k_stop, exc.t, exc.ax, exc.ay, self.h, M.bufs["f"], M.bufs["c"], M.bufs["i"], M.lo, M.sh,
+                            M.has, F.bufs["f"], F.bufs["i"], F.lo, F.sh, F.has, self.law, self.mu, self.margin, self.iso_dof, run.floor_safety, si, self.sf,
                             self.eta_buf, self.floor_buf, self.z, self.v, self.off, self.last_y, self.y_entry,
                             self.pend_z, self.pend_v, self.pend_u, tr.peak, tr.time, run._qrows, run._jx, run._jy,
                             tr.journal_peak, tr.journal_time, run._normal_idx, self.mins, run._lim_idx, run._lim_val,
