@@ -177,19 +177,20 @@ def test_of_two_overlapping_brackets_the_earlier_root_is_the_event():
 
 def event_sequence(monkeypatch, sets, configuration, compiled):
     """A run and its events in order: (time, phases before, switching row, phases after),
-    recorded at :meth:`~rfbi_cli.solve.exact.events.EventHandling.after_event`, which both
-    paths call once per event (the compiled one with the event located in the kernel)."""
+    as the run records them (``ExactRun.log_events``: the numpy path at
+    :meth:`~rfbi_cli.solve.exact.events.EventHandling.after_event`, the compiled event
+    path in its loop)."""
     from rfbi_cli.solve.exact import ExactRun
 
     seen = []
-    original = ExactRun.after_event
+    original = ExactRun._finish
 
-    def spy(self, row, eta_e, t_e, u_e):
-        before = self.key
-        original(self, row, eta_e, t_e, u_e)
-        seen.append((t_e, before, row, self.key))
+    def spy(self):
+        seen.extend(self.event_log)
+        return original(self)
 
-    monkeypatch.setattr(ExactRun, "after_event", spy)
+    monkeypatch.setattr(ExactRun, "_finish", spy)
+    monkeypatch.setattr(ExactRun, "log_events", 100000)
     res = solve(sets, configuration, compiled=compiled)
     monkeypatch.undo()
     return res, seen
@@ -203,10 +204,10 @@ def event_sequence(monkeypatch, sets, configuration, compiled):
      "rotor-rfbi-structure-rfbi", 487),
 ])
 def test_compiled_event_path_equals_the_python_one_event_by_event(monkeypatch, sets, configuration, n_events):
-    """The event located in the kernel (and its left limit, the peaks of one instant taken
-    there) against the numpy path: the same events in the same order, each between the
-    same phases by the same switching function at the same time (to the location
-    tolerance), and the same peaks to 1e-9."""
+    """The compiled event path (the event located in the kernel, its left limit, the phases
+    resolved and the new one entered in compiled code) against the numpy path: the same
+    events in the same order, each between the same phases by the same switching function
+    at the same time (to the location tolerance), and the same peaks to 1e-9."""
     fast, ev_fast = event_sequence(monkeypatch, sets, configuration, True)
     slow, ev_slow = event_sequence(monkeypatch, sets, configuration, False)
     assert fast.status == slow.status == "ok"

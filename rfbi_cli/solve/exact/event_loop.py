@@ -72,6 +72,11 @@ class EventLoop:
     hands the loop's state back.
     """
 
+    #: The candidate store's size in units of the per-call scratch buffer, and the number of
+    #: phase entries it keeps (the loop returns to have them emptied when full).
+    store_factor = 4
+    entries = 512
+
     def __init__(self, run, log_capacity: int = 0):
         from .. import event_kernels as ek
 
@@ -98,11 +103,11 @@ class EventLoop:
         cap = max(1024, 2 * self.n_sub * len(run.quantities))
         self.scratch = (np.empty(cap, np.int64), np.empty(cap, np.int64), np.empty(cap), np.empty(cap),
                         np.empty(cap), np.empty(cap), np.empty((cap, 2 * N), complex), np.zeros(1, np.int64))
-        cs = 4 * cap
+        cs = self.store_factor * cap
         self.store = (np.empty(cs, np.int64), np.empty(cs, np.int64), np.empty(cs), np.empty(cs), np.empty(cs),
                       np.empty(cs), np.empty((cs, 2 * N), complex), np.empty(cs, np.int64), np.empty(cs, np.int64))
-        self.ent_off = np.zeros((512, n_out))
-        self.ent_p = np.zeros(512, np.int64)
+        self.ent_off = np.zeros((self.entries, n_out))
+        self.ent_p = np.zeros(self.entries, np.int64)
         self.trans = np.zeros((self.n_iso, 4), np.int64)
         self.log = np.zeros((log_capacity, 4))
         self.modal = FlatPhases(self.n_phase, ek.MODAL_KINDS)
