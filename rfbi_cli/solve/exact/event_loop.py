@@ -46,22 +46,25 @@ class FlatPhases:
 
     def put(self, p: int, fields: tuple) -> None:
         """Phase ``p``'s fields (in the order of :attr:`kinds`) copied in."""
-        for i, (kind, a) in enumerate(zip(self.kinds, fields)):
-            d, nd = kind[0], int(kind[1])
-            dtype = {"c": complex, "f": float, "i": np.int64}[d]
-            a = np.asarray(a, dtype=dtype)
-            assert a.ndim == nd, (i, a.shape)
-            n, at = a.size, self.used[d]
+        arrays = [np.asarray(a, dtype=_DTYPES[kind[0]]) for kind, a in zip(self.kinds, fields)]
+        for d in "cfi":
+            need = self.used[d] + sum(a.size for kind, a in zip(self.kinds, arrays) if kind[0] == d)
             buf = self.bufs[d]
-            if at + n > len(buf):
-                grown = np.zeros(max(2 * len(buf), at + n), dtype)
-                grown[:at] = buf[:at]
-                self.bufs[d] = buf = grown
-            buf[at:at + n] = a.ravel()
-            self.used[d] = at + n
+            if need > len(buf):
+                grown = np.zeros(max(2 * len(buf), 2 * need), buf.dtype)
+                grown[:self.used[d]] = buf[:self.used[d]]
+                self.bufs[d] = grown
+        for i, (kind, a) in enumerate(zip(self.kinds, arrays)):
+            d, at = kind[0], self.used[kind[0]]
+            assert a.ndim == int(kind[1]), (i, a.shape)
+            self.bufs[d][at:at + a.size] = a.reshape(-1)
+            self.used[d] = at + a.size
             self.lo[p, i] = at
-            self.sh[p, i, :nd] = a.shape
+            self.sh[p, i, :a.ndim] = a.shape
         self.has[p] = 1
+
+
+_DTYPES = {"c": np.complex128, "f": np.float64, "i": np.int64}
 
 
 class EventLoop:
@@ -127,7 +130,7 @@ class EventLoop:
         self.modal.put(ek.phase_index(key), (
             m.lam[m.red], m.Bm_red, m.Cm_red_re, m.Cm_red_im, m.Du, np.reshape(run.ssel(key), (n_sw, n_out)),
             np.reshape(Sm, (n_sw, mr)), np.reshape(Su, (n_sw, 3)), np.reshape(absS, (n_sw, mr)), maxS,
-            np.reshape(absB, (-1, mr)), maxB, *grid, run.fgrid(m, self.h, self.n_sub), m.Vinv_red, m.V_red,
+            np.reshape(absB, (len(run.quantity_rows), mr)), maxB, *grid, run.fgrid(m, self.h, self.n_sub), m.Vinv_red, m.V_red,
             free, stuck, Cx, np.reshape(Cs, (n_out, len(stuck))),
             [j for j, _ in rows], [ek.KINDS[kind] for _, kind in rows]))
 
