@@ -504,7 +504,7 @@ _flush_if_kernels_changed()
 
 def warm_up() -> None:
     """Compile (or load from numba's cache) :func:`march`, e.g. before forking workers
-    (:func:`.kernels.warm_up` calls it)."""
+    (:func:`rfbi_cli.study.worker.prepare_worker`, after :func:`.kernels.warm_up`)."""
     i0, f0, c0 = np.zeros(0, np.int64), np.zeros(0), np.zeros(0, complex)
     si = np.zeros(N_SI, np.int64)
     si[S_K] = 1  # k >= k1: returns at once

@@ -763,6 +763,3 @@ def warm_up() -> None:
     sample(np.array([0.5]), c + 1j, c, c, c, z2, np.zeros((1, 3)), np.zeros(1), r3, r3)
     first_negative(0.0, 1.0, 1.0, 1.0, c - 1.0, c, c, c, c, r3, 0.0, f1, r3, r3, 1e-9, 0.0)
     peak_search(0.0, 1.0, c - 1.0, c, c, c, z2, np.zeros((1, 3)), f1, r3, r3, 0.0, -1.0, 1e-9, 1e-12)
-    from .event_kernels import warm_up as warm_up_events
-
-    warm_up_events()  # the compiled event path, which calls these kernels

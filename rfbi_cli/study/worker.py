@@ -73,9 +73,11 @@ def prepare_worker() -> None:
     """Make a worker process ready for its first unit: the solver's kernels compiled (or
     loaded from numba's cache). The executors run it in every worker (and, forking, once
     in the parent, so that the workers inherit the compiled code)."""
+    from ..solve.event_kernels import warm_up as warm_up_events
     from ..solve.kernels import warm_up
 
     warm_up()
+    warm_up_events()  # the compiled event path
 
 
 def _fault(cfg: Config) -> str | None:
