@@ -166,3 +166,28 @@ def test_phases_are_decomposed_only_when_entered(monkeypatch):
     entered = {(0, 0)} | {after for _, _, _, after in log}
     assert len(log) == res.events > 20
     assert set(built) == entered and len(built) == len(entered)
+
+
+def test_the_cached_march_is_dropped_when_kernels_py_changes(monkeypatch, tmp_path):
+    """numba keys march's cache by its own file, yet march compiles kernels.advance into
+    itself: a changed kernels.py (its digest beside the cache) drops the cached march
+    once; an unchanged one keeps it."""
+    from rfbi_cli.solve import event_kernels
+
+    flushed = []
+
+    class FakeCache:
+        cache_path = str(tmp_path)
+
+        def flush(self):
+            flushed.append(True)
+
+    monkeypatch.setattr(event_kernels.march, "_cache", FakeCache())
+    stamp = tmp_path / "event_kernels.kernels-digest"
+    stamp.write_text("a digest of another kernels.py")
+    event_kernels._flush_if_kernels_changed()
+    assert flushed == [True]
+    current = stamp.read_text()
+    assert current != "a digest of another kernels.py" and len(current) == 40
+    event_kernels._flush_if_kernels_changed()
+    assert flushed == [True] and stamp.read_text() == current
