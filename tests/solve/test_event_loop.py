@@ -18,6 +18,8 @@ from rfbi_cli.solve.exact import Exact, ExactRun
 from rfbi_cli.solve.exact import event_loop
 from rfbi_cli.units import rpm_to_rad_s as speed_rad_s
 
+from .test_bounds import event_sequence
+
 CONFIGURATIONS = ("rotor-structure-rfbi", "rotor-rfbi-structure", "rotor-rfbi-structure-rfbi")
 
 
@@ -150,19 +152,8 @@ def test_phases_are_decomposed_only_when_entered(monkeypatch):
         return original(cls, system, key, ph)
 
     monkeypatch.setattr(ModalPhase, "_decompose", classmethod(spy))
-    log = []
-    original_finish = ExactRun._finish
-
-    def finish(self):
-        log.extend(self.event_log)
-        return original_finish(self)
-
-    monkeypatch.setattr(ExactRun, "_finish", finish)
-    monkeypatch.setattr(ExactRun, "log_events", 10000)
-    cfg = load_config(sets=["isolators.machine.mu=0.05", "isolators.building.mu=0.05", "excitation.duration=6"])
-    system = coupled_system(build_parts(cfg), "rotor-rfbi-structure-rfbi", speed_rad_s(cfg.machine.speed_rpm),
-                            cfg.solver.rotor_modes)
-    res = Exact(solver_options(cfg)).solve(system, make_excitation(cfg, None))
+    res, log = event_sequence(monkeypatch, ["isolators.machine.mu=0.05", "isolators.building.mu=0.05",
+                                            "excitation.duration=6"], "rotor-rfbi-structure-rfbi", True)
     entered = {(0, 0)} | {after for _, _, _, after in log}
     assert len(log) == res.events > 20
     assert set(built) == entered and len(built) == len(entered)

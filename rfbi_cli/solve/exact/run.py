@@ -161,9 +161,8 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         self.last_Y = self.offer_point(self.m, st, self.y_entry)
 
     def _march(self) -> None:
-        """The input intervals in turn: in compiled code up to the next event where it can."""
-        exc = self.exc
-        t, ax, ay = exc.t, exc.ax, exc.ay
+        """The input intervals in turn: in compiled code up to the next event where it can
+        (the whole event path too where the isolators allow: :mod:`.event_loop`)."""
         started = time.perf_counter()
         compiled = self.opts.compiled and self.history is None and not self.energy.active
         loop = None
@@ -178,7 +177,12 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
             if loop is not None:
                 loop.to_python()
 
+    def _diverged(self) -> None:
+        self.status = "diverged"
+        self.message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {self.t:.3f} s"
+
     def _march_with(self, loop, compiled: bool, started: float) -> None:
+        """:meth:`_march` with its compiled event path ``loop`` (or None)."""
         exc = self.exc
         t, ax, ay = exc.t, exc.ax, exc.ay
         K = len(t) - 1
@@ -190,20 +194,13 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
                     loop.to_python()
                 self.status, self.message = "timeout", f"the case exceeded its time limit of {self.opts.time_limit:g} s at t = {self.t:.3f} s"
                 return
-            if loop is not None:
-                code, k = loop.run_block(k, min(K, k + 512))
+            if compiled:
+                if loop is not None:  # events and all; IRREGULAR hands the run's state back
+                    code, k = loop.run_block(k, min(K, k + 512))
+                else:
+                    code, k = self.advance_compiled(k, min(K, k + 512))
                 if code == DIVERGED:
-                    self.status = "diverged"
-                    self.message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {self.t:.3f} s"
-                    return
-                if code == DONE:
-                    continue
-                # another interval length: this interval in Python (the run's attributes are current)
-            elif compiled:
-                code, k = self.advance_compiled(k, min(K, k + 512))
-                if code == DIVERGED:
-                    self.status = "diverged"
-                    self.message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {self.t:.3f} s"
+                    self._diverged()
                     return
                 if code == DONE:
                     continue
@@ -222,8 +219,7 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
                 slope = np.array([(ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h, 0.0])
                 self.interval(float(t[k]), h, u_k, slope)
                 if not self.within_limits(self.last_Y):
-                    self.status = "diverged"
-                    self.message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {self.t:.3f} s"
+                    self._diverged()
                     return
             k += 1
 
