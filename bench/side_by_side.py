@@ -10,7 +10,9 @@ case), timed by the thread's CPU clock (``time.thread_time``) with one BLAS thre
 figure per checkout is the median over all its rounds' repeats; the ratio, other / this.
 The load average is recorded before and after. The same child code runs in both
 checkouts (only their public ``rfbi_cli`` API: ``load_config``, ``build_parts``,
-``coupled_system``, ``solver_options``, ``Exact``).
+``coupled_system``, ``solver_options``, ``METHODS``). Last, Newmark on the bench's worst
+full-model case in this checkout, on the same clock: the speed-up of either checkout's
+exact solver over it.
 """
 
 from __future__ import annotations
@@ -26,23 +28,30 @@ from pathlib import Path
 from .context import ROOT
 from .machine import loadavg
 
-#: (label, --set overrides, configuration): the default full case and the friction
-#: study's run with the most events (T_s 0.1 s, mu 0.05; 487 events).
+#: (label, --set overrides, configuration): the default full case, the friction study's
+#: run with the most events (T_s 0.1 s, mu 0.05; 487 events) and the bench's worst
+#: full-model case (section ``cases``: T_s 0.2 s, mu 0.01), the one the Newmark ratio is
+#: taken on.
 CASES = [
     ("default full case", [], "rotor-rfbi-structure-rfbi"),
     ("worst friction run (T_s 0.1 s, mu 0.05)",
      ["building.period=0.1", "isolators.machine.mu=0.05", "isolators.building.mu=0.05"], "rotor-rfbi-structure-rfbi"),
+    ("bench case T_s 0.2 s, mu 0.01",
+     ["building.period=0.2", "isolators.machine.mu=0.01", "isolators.building.mu=0.01"], "rotor-rfbi-structure-rfbi"),
 ]
+#: The case whose Newmark time (this checkout, same clock) gives the speed-up.
+NEWMARK_CASE = CASES[2]
 
 CHILD = r"""
 import json, sys, time
 root, sets, configuration, repeats = sys.argv[1], json.loads(sys.argv[2]), sys.argv[3], int(sys.argv[4])
+method = sys.argv[5]
 sys.path.insert(0, root)
 from rfbi_cli.case.build import build_parts
 from rfbi_cli.case.excitation import make_excitation
 from rfbi_cli.case.simulate import coupled_system, solver_options
 from rfbi_cli.config import load_config
-from rfbi_cli.solve.exact import Exact
+from rfbi_cli.solve import METHODS
 from rfbi_cli.units import rpm_to_rad_s
 import rfbi_cli
 assert rfbi_cli.__file__.startswith(root), rfbi_cli.__file__
@@ -52,7 +61,7 @@ speed = rpm_to_rad_s(cfg.machine.speed_rpm)
 def once():
     system = coupled_system(parts, configuration, speed, cfg.solver.rotor_modes)
     t0 = time.thread_time()
-    res = Exact(solver_options(cfg)).solve(system, exc)
+    res = METHODS[method](solver_options(cfg)).solve(system, exc)
     return time.thread_time() - t0, res
 _, res = once()
 times = [once()[0] for _ in range(repeats)]
@@ -67,8 +76,8 @@ def child_env() -> dict[str, str]:
     return env
 
 
-def measure(root: Path, sets: list[str], configuration: str, repeats: int) -> dict:
-    proc = subprocess.run([sys.executable, "-c", CHILD, str(root), json.dumps(sets), configuration, str(repeats)],
+def measure(root: Path, sets: list[str], configuration: str, repeats: int, method: str = "exact") -> dict:
+    proc = subprocess.run([sys.executable, "-c", CHILD, str(root), json.dumps(sets), configuration, str(repeats), method],
                           cwd=root, env=child_env(), capture_output=True, text=True, check=True)
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
@@ -89,6 +98,13 @@ def side_by_side(other: Path, rounds: int, repeats: int) -> dict:
                              "this_ms": 1e3 * med["this"], "other_ms": 1e3 * med["other"],
                              "ratio_other_over_this": med["other"] / med["this"], "events": events,
                              "this_s": runs["this"], "other_s": runs["other"]})
+    label, sets, configuration = NEWMARK_CASE
+    nm = measure(ROOT, sets, configuration, max(3, repeats // 2), "newmark")
+    exact = next(c for c in out["cases"] if c["case"] == label)
+    out["newmark"] = {"case": label, "newmark_ms": 1e3 * statistics.median(nm["times"]), "events": nm["events"],
+                      "newmark_s": nm["times"]}
+    out["newmark"]["over_this"] = out["newmark"]["newmark_ms"] / exact["this_ms"]
+    out["newmark"]["over_other"] = out["newmark"]["newmark_ms"] / exact["other_ms"]
     out["loadavg_end"] = loadavg()
     return out
 
@@ -109,6 +125,9 @@ def main(argv: list[str] | None = None) -> None:
     for c in res["cases"]:
         print(f"| {c['case']} | {c['other_ms']:.1f} ms | {c['this_ms']:.1f} ms | {c['ratio_other_over_this']:.2f} | "
               f"{c['events']['this'][0]} / {c['events']['other'][0]} |")
+    nm = res["newmark"]
+    print(f"Newmark on {nm['case']}: {nm['newmark_ms']:.0f} ms: {nm['over_other']:.1f}x the other, "
+          f"{nm['over_this']:.1f}x this")
 
 
 if __name__ == "__main__":
