@@ -38,8 +38,9 @@ class FlatPhases:
 
     def __init__(self, n_phase: int, kinds: tuple[str, ...]):
         self.kinds = kinds
-        self.bufs = {"c": np.zeros(4096, complex), "f": np.zeros(8192), "i": np.zeros(1024, np.int64)}
+        self.bufs = {"c": np.zeros(32768, complex), "f": np.zeros(65536), "i": np.zeros(4096, np.int64)}
         self.used = {"c": 0, "f": 0, "i": 0}
+        self.fields = {d: [i for i, k in enumerate(kinds) if k[0] == d] for d in "cfi"}
         self.lo = np.zeros((n_phase, len(kinds)), np.int64)
         self.sh = np.zeros((n_phase, len(kinds), 2), np.int64)
         self.has = np.zeros(n_phase, np.uint8)
@@ -47,20 +48,24 @@ class FlatPhases:
     def put(self, p: int, fields: tuple) -> None:
         """Phase ``p``'s fields (in the order of :attr:`kinds`) copied in."""
         arrays = [np.asarray(a, dtype=_DTYPES[kind[0]]) for kind, a in zip(self.kinds, fields)]
-        for d in "cfi":
-            need = self.used[d] + sum(a.size for kind, a in zip(self.kinds, arrays) if kind[0] == d)
+        assert [a.ndim for a in arrays] == [int(k[1]) for k in self.kinds], [a.shape for a in arrays]
+        lo = np.zeros(len(arrays), np.int64)
+        for d, idx in self.fields.items():
+            parts = [arrays[i].ravel() for i in idx]
+            sizes = np.array([x.size for x in parts], np.int64)
+            at = self.used[d]
+            end = at + int(sizes.sum())
             buf = self.bufs[d]
-            if need > len(buf):
-                grown = np.zeros(max(2 * len(buf), 2 * need), buf.dtype)
-                grown[:self.used[d]] = buf[:self.used[d]]
-                self.bufs[d] = grown
-        for i, (kind, a) in enumerate(zip(self.kinds, arrays)):
-            d, at = kind[0], self.used[kind[0]]
-            assert a.ndim == int(kind[1]), (i, a.shape)
-            self.bufs[d][at:at + a.size] = a.reshape(-1)
-            self.used[d] = at + a.size
-            self.lo[p, i] = at
-            self.sh[p, i, :a.ndim] = a.shape
+            if end > len(buf):
+                grown = np.zeros(max(2 * len(buf), 2 * end), buf.dtype)
+                grown[:at] = buf[:at]
+                self.bufs[d] = buf = grown
+            if parts:
+                buf[at:end] = np.concatenate(parts)
+            lo[idx] = at + np.cumsum(sizes) - sizes
+            self.used[d] = end
+        self.lo[p] = lo
+        self.sh[p] = [(a.shape + (0,))[:2] for a in arrays]
         self.has[p] = 1
 
 
