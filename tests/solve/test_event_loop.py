@@ -182,3 +182,33 @@ def test_the_cached_march_is_dropped_when_kernels_py_changes(monkeypatch, tmp_pa
     assert current != "a digest of another kernels.py" and len(current) == 40
     event_kernels._flush_if_kernels_changed()
     assert flushed == [True] and stamp.read_text() == current
+
+
+def test_uplift_and_landing_resolve_alike_in_compiled_code_and_in_python(monkeypatch):
+    """A vertical input beyond g lifts the block off and lands it again (the uplift and
+    landing rules, the free phase): the compiled resolution as the Python one, on the same
+    compiled sampling. (The numpy path's sampling locates one landing of this run a
+    rounding apart, finds it marginal and lands 6e-5 s later: 29 events against 26, on
+    main's compiled path as on this one.)"""
+    sets = ["machine.type=rigid", "building.storeys=0", "isolators.machine.mu=0.2",
+            "excitation.horizontal={harmonic: {amplitude: 3.0, frequency: 1.0}}",
+            "excitation.vertical={harmonic: {amplitude: 12.0, frequency: 2.0}}", "excitation.duration=3.0"]
+    fast, used = run(sets, "rotor-rfbi-structure", monkeypatch, "loop")
+    slow, _ = run(sets, "rotor-rfbi-structure", monkeypatch, "events")
+    assert used and fast.transitions["machine"].uplifts > 2
+    assert_same(fast, slow)
+
+
+@pytest.mark.parametrize("machine,building", [("pure_friction", "friction_pendulum"), ("lrb", "rfbi")])
+def test_the_other_coulomb_law_types_run_on_the_compiled_event_path_alike(monkeypatch, machine, building):
+    """Pure friction, the friction pendulum and the laminated rubber bearing (which never
+    switches) share the RFBI's law: the compiled event path, equal to the numpy one."""
+    params = {"pure_friction": ["mu=0.05"], "friction_pendulum": ["period=2.5", "mu=0.05"],
+              "lrb": ["period=2.0", "damping=0.05"], "rfbi": ["mu=0.05"]}
+    sets = ["excitation.duration=5"]
+    for site, kind in (("machine", machine), ("building", building)):
+        sets += [f"isolators.{site}.type={kind}"] + [f"isolators.{site}.{p}" for p in params[kind]]
+    fast, used = run(sets, "rotor-rfbi-structure-rfbi", monkeypatch, "loop")
+    slow, _ = run(sets, "rotor-rfbi-structure-rfbi", monkeypatch, "numpy")
+    assert used and fast.events > 10
+    assert_same(fast, slow)
