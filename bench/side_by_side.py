@@ -77,8 +77,8 @@ def child_env() -> dict[str, str]:
 
 
 def measure(root: Path, sets: list[str], configuration: str, repeats: int, method: str = "exact") -> dict:
-    proc = subprocess.run([sys.executable, "-c", CHILD, str(root), json.dumps(sets), configuration, str(repeats), method],
-                          cwd=root, env=child_env(), capture_output=True, text=True, check=True)
+    argv = [sys.executable, "-c", CHILD, str(root), json.dumps(sets), configuration, str(repeats), method]
+    proc = subprocess.run(argv, cwd=root, env=child_env(), capture_output=True, text=True, check=True)
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 

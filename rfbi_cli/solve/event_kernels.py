@@ -292,7 +292,8 @@ def enter(ph, z, v, u, off, y_entry, floor_safety):  # pragma: no cover - compil
 
 
 @njit(cache=True, nogil=True)
-def march(k1, t, ax, ay, h, mf, mc, mi, mlo, msh, has_modal, ff, fi, flo, fsh, has_force, law, mu, margin, iso_dof, floor_safety,
+def march(k1, t, ax, ay, h, mf, mc, mi, mlo, msh, has_modal, ff, fi, flo, fsh, has_force, law, mu, margin, iso_dof,
+          floor_safety,
           si, sf, eta_buf, floor_buf, z, v, off, last_y, y_entry, pend_z, pend_v, pend_u,
           peak, ptime, qrows, jx, jy, jpeak, jtime, normal_idx, min_normal, lim_idx, lim_val, xtol_rel,
           sc_q, sc_k, sc_ts, sc_lo, sc_hi, sc_u, sc_eta, sc_n,

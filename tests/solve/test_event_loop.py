@@ -129,7 +129,8 @@ def test_an_input_interval_of_another_length_is_taken_by_the_python_path_in_betw
 def test_a_lead_rubber_isolator_falls_back_to_the_python_event_path(monkeypatch):
     """An isolator whose law is not compiled: the run does not use the compiled event path,
     and it agrees with the numpy path as before."""
-    sets = ["isolators.machine.type=lead_rubber", "isolators.machine.period=1.2649", "isolators.machine.yield_ratio=0.05",
+    sets = ["isolators.machine.type=lead_rubber", "isolators.machine.period=1.2649",
+            "isolators.machine.yield_ratio=0.05",
             "excitation.duration=4"]
     fast, used = run(sets, "rotor-rfbi-structure-rfbi", monkeypatch, "loop")
     slow, _ = run(sets, "rotor-rfbi-structure-rfbi", monkeypatch, "numpy")

@@ -135,7 +135,8 @@ class EventLoop:
         self.modal.put(ek.phase_index(key), (
             m.lam[m.red], m.Bm_red, m.Cm_red_re, m.Cm_red_im, m.Du, np.reshape(run.ssel(key), (n_sw, n_out)),
             np.reshape(Sm, (n_sw, mr)), np.reshape(Su, (n_sw, 3)), np.reshape(absS, (n_sw, mr)), maxS,
-            np.reshape(absB, (len(run.quantity_rows), mr)), maxB, *grid, run.fgrid(m, self.h, self.n_sub), m.Vinv_red, m.V_red,
+            np.reshape(absB, (len(run.quantity_rows), mr)), maxB, *grid, run.fgrid(m, self.h, self.n_sub),
+            m.Vinv_red, m.V_red,
             free, stuck, Cx, np.reshape(Cs, (n_out, len(stuck))),
             [j for j, _ in rows], [ek.KINDS[kind] for _, kind in rows]))
 
@@ -250,7 +251,8 @@ class EventLoop:
         while True:
             M, F = self.modal, self.forces
             code = ek.march(k_stop, exc.t, exc.ax, exc.ay, self.h, M.bufs["f"], M.bufs["c"], M.bufs["i"], M.lo, M.sh,
-                            M.has, F.bufs["f"], F.bufs["i"], F.lo, F.sh, F.has, self.law, self.mu, self.margin, self.iso_dof, run.floor_safety, si, self.sf,
+                            M.has, F.bufs["f"], F.bufs["i"], F.lo, F.sh, F.has, self.law, self.mu, self.margin,
+                            self.iso_dof, run.floor_safety, si, self.sf,
                             self.eta_buf, self.floor_buf, self.z, self.v, self.off, self.last_y, self.y_entry,
                             self.pend_z, self.pend_v, self.pend_u, tr.peak, tr.time, run._qrows, run._jx, run._jy,
                             tr.journal_peak, tr.journal_time, run._normal_idx, self.mins, run._lim_idx, run._lim_val,
