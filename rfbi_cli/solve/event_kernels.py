@@ -367,11 +367,11 @@ def march(k1, t, ax, ay, h, mf, mc, mi, mlo, msh, has_modal, ff, fi, flo, fsh, h
             else:
                 si[S_EV_HERE] = 1
                 si[S_EV_INTERVAL] = kr
+            if t[kr] + h - sf[F_T] <= 1e-12 * h:
+                sf[F_T] = t[kr + 1]
             if si[S_EV_HERE] > 10 * MAX_SWITCHES:
                 _save(eta, eta_buf, floor, floor_buf)
                 return CHATTER
-            if t[kr] + h - sf[F_T] <= 1e-12 * h:
-                sf[F_T] = t[kr + 1]
             if sf[F_T] >= t[kr + 1]:
                 sf[F_T] = t[kr + 1]
                 kr += 1
