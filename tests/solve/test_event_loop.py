@@ -13,6 +13,7 @@ from rfbi_cli.case.excitation import make_excitation
 from rfbi_cli.case.simulate import coupled_system, solver_options
 from rfbi_cli.config import load_config
 from rfbi_cli.model.isolators import ISOLATOR_TYPES
+from rfbi_cli.model.isolators.base import compiled_law
 from rfbi_cli.solve.base import Excitation
 from rfbi_cli.solve.exact import Exact, ExactRun
 from rfbi_cli.solve.exact import event_loop
@@ -60,11 +61,12 @@ def assert_same(fast, slow, rel=1e-8):
 
 def test_every_rfbi_law_type_declares_the_compiled_law_and_lead_rubber_does_not():
     """The support flag of the isolator interface: the RFBI's Coulomb law (and the types that
-    share it) run on the compiled event path; the series-slider laws fall back."""
+    share it) run on the compiled event path; the series-slider laws (declaring none, or
+    None) fall back."""
     for name in ("rfbi", "pure_friction", "friction_pendulum", "lrb"):
-        assert ISOLATOR_TYPES[name].compiled_law == event_loop.COULOMB_LAW, name
+        assert compiled_law(ISOLATOR_TYPES[name]) == event_loop.COULOMB_LAW, name
     for name in ("lead_rubber", "edf"):
-        assert ISOLATOR_TYPES[name].compiled_law is None, name
+        assert compiled_law(ISOLATOR_TYPES[name]) is None, name
 
 
 def test_the_compiled_event_path_equals_the_numpy_one_on_a_short_friction_grid(monkeypatch):

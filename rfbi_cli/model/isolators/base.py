@@ -48,6 +48,23 @@ PHASE_NAMES: dict[int, str] = {STICK: "stick", SLIP_POS: "slip+", SLIP_NEG: "sli
 NeededForce = Callable[[int], tuple[float, float]]
 
 
+def compiled_law(iso) -> str | None:
+    """The friction law an isolator's type declares for the exact solver's compiled event
+    path: its optional class attribute ``compiled_law`` (``"coulomb"``: the RFBI's law,
+    :func:`~rfbi_cli.model.isolators.rfbi.next_phase`, with the friction coefficient and
+    the marginal rule's margin of its ``law_parameters()``), None where it declares none
+    (a run with it handles its events in Python). Optional, so that a type written
+    without the compiled path in mind stays a complete :class:`IsolatorType`.
+
+    Examples
+    --------
+    >>> from rfbi_cli.model.isolators import RFBI, LeadRubber
+    >>> compiled_law(RFBI), compiled_law(LeadRubber), compiled_law(object())
+    ('coulomb', None, None)
+    """
+    return getattr(iso, "compiled_law", None)
+
+
 class IsolatorType(Protocol):
     """The interface of an isolator type (see :data:`rfbi_cli.model.isolators.ISOLATOR_TYPES`).
 
@@ -70,17 +87,6 @@ class IsolatorType(Protocol):
     stiffness: float
     damping: float
     carried_mass: float
-
-    compiled_law: ClassVar[str | None]
-    """The friction law as the exact solver's compiled event path knows it (``"coulomb"``:
-    the RFBI's, :func:`~rfbi_cli.model.isolators.rfbi.next_phase`, with the parameters of
-    :meth:`law_parameters`), or None: a run with this isolator handles its events in
-    Python."""
-
-    def law_parameters(self) -> tuple[float, float]:
-        """The compiled law's parameters: the friction coefficient and the relative margin of
-        :meth:`marginal` (only asked where :attr:`compiled_law` is set)."""
-        ...
 
     @property
     def switching(self) -> bool:

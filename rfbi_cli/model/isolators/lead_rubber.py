@@ -182,10 +182,6 @@ class LeadRubber:
             return SLIP_POS if force_needed > Q else SLIP_NEG if force_needed < -Q else STICK
         return STICK if velocity == 0.0 or velocity * phase < 0.0 else phase
 
-    def law_parameters(self) -> tuple[float, float]:
-        """None compiled (:attr:`compiled_law` is None): never asked."""
-        raise NotImplementedError("the lead-rubber law has no compiled form")
-
     def marginal(self, force_needed: float, normal: float) -> bool:
         Q = self.strength()[1]
         return abs(abs(force_needed) - Q) <= MARGIN * Q

@@ -59,7 +59,7 @@ class RFBI:
     phase_names: ClassVar[dict[int, str]] = PHASE_NAMES
     #: The config keys of ``isolators.<site>`` this type reads (besides ``type`` and the mat's mass).
     parameters: ClassVar[tuple[str, ...]] = ("period", "damping", "mu")
-    #: The compiled event path implements this law (:class:`~.base.IsolatorType`).
+    #: The compiled event path implements this law (:func:`~.base.compiled_law`).
     compiled_law: ClassVar[str | None] = "coulomb"
 
     name: str

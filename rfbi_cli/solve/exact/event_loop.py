@@ -2,7 +2,8 @@
 its state, packed from the run and handed back to it.
 
 Used where every isolator declares a law the compiled resolution knows
-(``IsolatorType.compiled_law``; the RFBI's Coulomb law and those that share it) and no
+(:func:`~rfbi_cli.model.isolators.base.compiled_law`; the RFBI's Coulomb law and those
+that share it) and no
 isolator has an internal coordinate; the run then goes from event to event in compiled
 code and returns here only to decompose a phase it enters for the first time (or to pack
 the force rows of one it only tries), to empty the candidate store, at the end of a block
@@ -14,11 +15,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...model.isolators.base import compiled_law
 from ..base import TransitionCounter
 from ..skeleton import PhasesInconsistent
 from .segment import DIVERGED, DONE, Segment
 
-#: The value of ``IsolatorType.compiled_law`` the compiled resolution implements.
+#: The value of :func:`~rfbi_cli.model.isolators.base.compiled_law` the compiled resolution implements.
 COULOMB_LAW = "coulomb"
 
 
@@ -28,7 +30,7 @@ def supported(run) -> bool:
     t = run.exc.t
     if len(t) < 2 or not t[1] > t[0] or run.sys.internal_dofs:
         return False
-    return all(getattr(iso, "compiled_law", None) == COULOMB_LAW for iso in run.isos)
+    return all(compiled_law(iso) == COULOMB_LAW for iso in run.isos)
 
 
 class FlatPhases:
