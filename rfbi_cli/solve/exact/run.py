@@ -30,6 +30,14 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
     """
 
     failure = FloatingPointError
+    #: The representation error's safety factor (the compiled event path reads it here).
+    floor_safety = FLOOR_SAFETY
+    #: The compiled event path (:mod:`.event_loop`) where the isolators support it; False: the
+    #: compiled sampling with the events handled in Python.
+    event_loop = True
+    #: Events to record as ``(time, phases before, switching row, phases after)`` in
+    #: :attr:`event_log` (tests; 0: none).
+    log_events = 0
 
     def __init__(self, system, excitation: Excitation, method):
         super().__init__(system, excitation, method.options)
@@ -56,6 +64,7 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         self.energy = EnergyAccount(system) if self.opts.energy else NoEnergy()
         self.y_entry = np.zeros(len(self.names))  # the outputs at the last entry into a phase (:meth:`enter`)
         self._force_maps: dict[tuple[int, ...], tuple] = {}
+        self.event_log: list | None = [] if self.log_events else None
 
     def mp(self, key: tuple[int, ...]) -> ModalPhase:
         if key not in self.modal:
@@ -154,23 +163,46 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         self.last_Y = self.offer_point(self.m, st, self.y_entry)
 
     def _march(self) -> None:
-        """The input intervals in turn: in compiled code up to the next event where it can."""
-        exc = self.exc
-        t, ax, ay = exc.t, exc.ax, exc.ay
+        """The input intervals in turn: in compiled code up to the next event where it can
+        (the whole event path too where the isolators allow: :mod:`.event_loop`)."""
         started = time.perf_counter()
         compiled = self.opts.compiled and self.history is None and not self.energy.active
+        loop = None
+        if compiled and self.event_loop:
+            from .event_loop import EventLoop, supported
+
+            if supported(self):
+                loop = EventLoop(self, self.log_events)
+        try:
+            self._march_with(loop, compiled, started)
+        finally:
+            if loop is not None:
+                loop.to_python()
+
+    def _diverged(self) -> None:
+        self.status = "diverged"
+        self.message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {self.t:.3f} s"
+
+    def _march_with(self, loop, compiled: bool, started: float) -> None:
+        """:meth:`_march` with its compiled event path ``loop`` (or None)."""
+        exc = self.exc
+        t, ax, ay = exc.t, exc.ax, exc.ay
         K = len(t) - 1
         k = 0
         event_interval, events_here = -1, 0
         while k < K:
             if self.opts.time_limit is not None and time.perf_counter() - started > self.opts.time_limit:
+                if loop is not None:
+                    loop.to_python()
                 self.status, self.message = "timeout", f"the case exceeded its time limit of {self.opts.time_limit:g} s at t = {self.t:.3f} s"
                 return
             if compiled:
-                code, k = self.advance_compiled(k, min(K, k + 512))
+                if loop is not None:  # events and all; IRREGULAR hands the run's state back
+                    code, k = loop.run_block(k, min(K, k + 512))
+                else:
+                    code, k = self.advance_compiled(k, min(K, k + 512))
                 if code == DIVERGED:
-                    self.status = "diverged"
-                    self.message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {self.t:.3f} s"
+                    self._diverged()
                     return
                 if code == DONE:
                     continue
@@ -189,8 +221,7 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
                 slope = np.array([(ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h, 0.0])
                 self.interval(float(t[k]), h, u_k, slope)
                 if not self.within_limits(self.last_Y):
-                    self.status = "diverged"
-                    self.message = f"the journal left {self.opts.divergence_ratio:g} clearances at t = {self.t:.3f} s"
+                    self._diverged()
                     return
             k += 1
 
