@@ -100,6 +100,16 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
     jr = np.empty(m)
     ji = np.empty(m)
     w = np.empty(m)
+    fsub = np.empty(m)  # the bound factors of an irregular sub-interval
+    sar = np.empty(m)
+    sai = np.empty(m)
+    ea = np.empty(m, dtype=np.complex128)
+    lv_e, lv_p1, lv_p2, lv_ok, lv_span = level_cache(m)  # the searches' level factors, across the phase
+    lam_r = np.empty(m)
+    lam_i = np.empty(m)
+    for i in range(m):
+        lam_r[i] = lam[i].real
+        lam_i[i] = lam[i].imag
     y = np.empty(n_out)
     yp = np.empty(n_out)
     g = np.empty(n_sw)
@@ -145,47 +155,51 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                 acc += Ssel[r, o] * yp[o]
             gp[r] = acc
         stored = False  # the segment's start state copied to e0, c0, c1
+        for i in range(m):  # sar, sai: the state at the start of each sub-interval in turn
+            sar[i] = er[i]
+            sai[i] = ei[i]
         xtol = max(xtol_rel * taus[ns - 1], 1e-15) if ns > 0 else 1e-15
         for j in range(ns):
+            have_ea = False  # ea: the state at this sub-interval's start, for the searches
             tau = taus[j]
             ta = taus[j - 1] if j > 0 else 0.0
             delta = tau - ta
             # the modes' weights on this sub-interval, from the state at its start
-            regular = not partial and abs(delta * n_sub - h) <= 1e-9 * h
-            wsum = 0.0
-            for i in range(m):
-                if j == 0:
-                    pr, pim = er[i], ei[i]
-                else:
-                    pr, pim = jr[i], ji[i]
-                lr, li = lam[i].real, lam[i].imag
-                l2r, l2i = lr * lr - li * li, 2.0 * lr * li
-                br = b0r[i] + b1r[i] * ta
-                bi = b0i[i] + b1i[i] * ta
-                cr = l2r * pr - l2i * pim + lr * br - li * bi + b1r[i]
-                ci = l2r * pim + l2i * pr + lr * bi + li * br + b1i[i]
-                f = fgrid[i] if regular else _factor(lam[i], delta)
-                w[i] = f * np.sqrt(cr * cr + ci * ci)
-                wsum += w[i]
-            if partial:
+            regular = abs(delta * n_sub - h) <= 1e-9 * h
+            if regular:
+                wsum = _weights(sar, sai, fgrid, lam_r, lam_i, b0r, b0i, b1r, b1i, ta, w)
+            else:
+                for i in range(m):
+                    fsub[i] = _factor(lam[i], delta)
+                wsum = _weights(sar, sai, fsub, lam_r, lam_i, b0r, b0i, b1r, b1i, ta, w)
+            if partial and regular and j > 0:
+                # a regular sub-step of a segment that starts inside its interval: from the
+                # previous sample with the one-sub-step factors (no exponential per sample)
+                for i in range(m):
+                    pr, pim = sar[i], sai[i]
+                    br = b0r[i] + b1r[i] * ta
+                    bi = b0i[i] + b1i[i] * ta
+                    jr[i] = (Er[0, i] * pr - Ei[0, i] * pim + P1r[0, i] * br - P1i[0, i] * bi
+                             + P2r[0, i] * b1r[i] - P2i[0, i] * b1i[i])
+                    ji[i] = (Er[0, i] * pim + Ei[0, i] * pr + P1r[0, i] * bi + P1i[0, i] * br
+                             + P2r[0, i] * b1i[i] + P2i[0, i] * b1r[i])
+            elif partial:
                 for i in range(m):
                     e, p1, p2 = _phi(lam[i], tau)
                     v = e * complex(er[i], ei[i]) + p1 * complex(b0r[i], b0i[i]) + p2 * complex(b1r[i], b1i[i])
                     jr[i] = v.real
                     ji[i] = v.imag
             else:
-                a_r, a_i, p_r, p_i, q_r, q_i = Er[j], Ei[j], P1r[j], P1i[j], P2r[j], P2i[j]
                 for i in range(m):
-                    jr[i] = (a_r[i] * er[i] - a_i[i] * ei[i] + p_r[i] * b0r[i] - p_i[i] * b0i[i]
-                             + q_r[i] * b1r[i] - q_i[i] * b1i[i])
-                    ji[i] = (a_r[i] * ei[i] + a_i[i] * er[i] + p_r[i] * b0i[i] + p_i[i] * b0r[i]
-                             + q_r[i] * b1i[i] + q_i[i] * b1r[i])
+                    jr[i] = (Er[j, i] * er[i] - Ei[j, i] * ei[i] + P1r[j, i] * b0r[i] - P1i[j, i] * b0i[i]
+                             + P2r[j, i] * b1r[i] - P2i[j, i] * b1i[i])
+                    ji[i] = (Er[j, i] * ei[i] + Ei[j, i] * er[i] + P1r[j, i] * b0i[i] + P1i[j, i] * b0r[i]
+                             + P2r[j, i] * b1i[i] + P2i[j, i] * b1r[i])
             ux, uy = u0x + sx * tau, u0y + sy * tau
             for o in range(n_out):
                 acc = 0.0
-                cr_, ci_ = Cmr[o], Cmi[o]
                 for i in range(m):
-                    acc += cr_[i] * jr[i] - ci_[i] * ji[i]
+                    acc += Cmr[o, i] * jr[i] - Cmi[o, i] * ji[i]
                 y[o] = acc + off[o] + Du[o, 0] * ux + Du[o, 1] * uy + Du[o, 2]
             # beyond a journal's limit, or not finite: diverged, this sample kept out of the peaks
             beyond = False
@@ -220,9 +234,14 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                         c0[i] = complex(b0r[i], b0i[i])
                         c1[i] = complex(b1r[i], b1i[i])
                     stored = True
+                if not have_ea:
+                    for i in range(m):
+                        ea[i] = complex(sar[i], sai[i])
+                    have_ea = True
                 uu, ss = np.array([u0x, u0y, 1.0]), np.array([sx, sy, 0.0])
-                found, flo, fhi = first_negative(ta, tau, gp[r], acc, lam, e0, c0, c1, Sm[r], Su[r], So[r], absS[r],
-                                                 uu, ss, xtol, floor[r])
+                found, flo, fhi = _first_negative_at(ta, tau, gp[r], acc, ea, h / n_sub if regular else tau - ta,
+                                                     lv_e, lv_p1, lv_p2, lv_ok, lv_span, lam, e0, c0, c1, Sm[r],
+                                                     Su[r], So[r], absS[r], uu, ss, xtol, floor[r])
                 if not found:
                     continue
                 if best_row >= 0 and flo < best_hi and fhi > best_lo:
@@ -267,10 +286,11 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                     peak[o] = a
                     ptime[o] = tt
             for q in range(n_j):
-                rr = np.hypot(y[jx[q]], y[jy[q]])
-                if rr > jpeak[q]:
-                    jpeak[q] = rr
-                    jtime[q] = tt
+                if _may_beat(y[jx[q]], y[jy[q]], jpeak[q]):
+                    rr = np.hypot(y[jx[q]], y[jy[q]])
+                    if rr > jpeak[q]:
+                        jpeak[q] = rr
+                        jtime[q] = tt
             # reported quantities: a candidate where the bound could beat the peak
             _candidates(k, ts, ta, tau, yp, y, w, wsum, qrows, jx, jy, absB, maxB, peak, jpeak, er, ei,
                         cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, ncand)
@@ -281,6 +301,9 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                 yp[o] = y[o]
             for r in range(n_sw):
                 gp[r] = g[r]
+            for i in range(m):
+                sar[i] = jr[i]
+                sai[i] = ji[i]
         if ns == 0:  # the segment starts at the interval's end
             continue
         for i in range(m):
@@ -290,6 +313,25 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
             last_y[o] = y[o]
     _store(eta, er, ei)
     return DONE, k1
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _weights(sr, si, fac, lam_r, lam_i, b0r, b0i, b1r, b1i, ta, w):  # pragma: no cover - compiled
+    """Each mode's bound weight on a sub-interval into ``w`` (``fac``: its bound factors; the
+    state at its start ``ta`` in real and imaginary parts ``sr``, ``si``); their sum.
+    ``fac |lam^2 eta(ta) + lam (b0 + b1 ta) + b1|`` (:mod:`rfbi_cli.solve.exact.bounds`)."""
+    wsum = 0.0
+    for i in range(w.shape[0]):
+        pr, pim = sr[i], si[i]
+        lr, li = lam_r[i], lam_i[i]
+        l2r, l2i = lr * lr - li * li, 2.0 * lr * li
+        br = b0r[i] + b1r[i] * ta
+        bi = b0i[i] + b1i[i] * ta
+        cr = l2r * pr - l2i * pim + lr * br - li * bi + b1r[i]
+        ci = l2r * pim + l2i * pr + lr * bi + li * br + b1i[i]
+        w[i] = fac[i] * np.sqrt(cr * cr + ci * ci)
+        wsum += w[i]
+    return wsum
 
 
 @njit(cache=True, nogil=True)
@@ -316,7 +358,12 @@ def _candidates(k, ts, ta, tb, yp, y, w, wsum, qrows, jx, jy, absB, maxB, peak, 
                 continue
         else:
             qq = q - n_ch
-            top = max(np.hypot(yp[jx[qq]], yp[jy[qq]]), np.hypot(y[jx[qq]], y[jy[qq]]))
+            xa, ya, xb, yb = yp[jx[qq]], yp[jy[qq]], y[jx[qq]], y[jy[qq]]
+            # first with an upper estimate of the larger end's length (no hypot), then exactly
+            top = np.sqrt(max(xa * xa + ya * ya, xb * xb + yb * yb)) * (1.0 + 1e-12)
+            if top + (maxB[n_ch + qq] + maxB[n_ch + n_j + qq]) * wsum <= jpeak[qq]:
+                continue
+            top = max(np.hypot(xa, ya), np.hypot(xb, yb))
             if top + (maxB[n_ch + qq] + maxB[n_ch + n_j + qq]) * wsum <= jpeak[qq]:
                 continue
             bx = 0.0
@@ -333,6 +380,13 @@ def _candidates(k, ts, ta, tb, yp, y, w, wsum, qrows, jx, jy, absB, maxB, peak, 
         for i in range(m):
             cand_eta[nc, i] = complex(er[i], ei[i])
         ncand[0] = nc + 1
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _may_beat(x, y, peak):  # pragma: no cover - compiled
+    """False only where ``hypot(x, y) <= peak`` for certain (squared lengths, a margin for
+    their rounding): the exact comparison is left to the caller."""
+    return not (x * x + y * y <= peak * peak * (1.0 - 1e-12)) or peak <= 0.0
 
 
 @njit(cache=True, nogil=True)
@@ -381,7 +435,7 @@ def _phi(lam, x):  # pragma: no cover - compiled
     """``e^{lam x}``, phi1 and phi2 of one mode (Taylor series where lam x is small)."""
     z = lam * x
     e = np.exp(z)
-    if abs(z) < 1e-3:
+    if z.real * z.real + z.imag * z.imag < 1e-6:  # |z| < 1e-3 (no hypot)
         return (e, x * (1.0 + z / 2.0 + z * z / 6.0 + z * z * z / 24.0),
                 x * x * (0.5 + z / 6.0 + z * z / 24.0 + z * z * z / 120.0))
     return e, (e - 1.0) / lam, (e - 1.0 - z) / (lam * lam)
@@ -565,14 +619,87 @@ def _row(x, eta, cm, du, off, u0, slope):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _curvatures(a, eta, lam, c0, c1, d2):  # pragma: no cover - compiled
-    """``|lam^2 eta(a) + lam (b0 + b1 a) + b1|`` of every mode into ``d2``."""
+def _curvatures(a, st, n, lam, c0, c1, d2):  # pragma: no cover - compiled
+    """``|lam^2 eta(a) + lam (b0 + b1 a) + b1|`` of every mode into ``d2`` (``eta(a)``: row ``n`` of ``st``)."""
     for i in range(lam.shape[0]):
-        d2[i] = abs(lam[i] * lam[i] * eta[i] + lam[i] * (c0[i] + c1[i] * a) + c1[i])
+        v = lam[i] * lam[i] * st[n, i] + lam[i] * (c0[i] + c1[i] * a) + c1[i]
+        d2[i] = np.sqrt(v.real * v.real + v.imag * v.imag)
+
+
+#: Bisection levels whose half-length phi factors are cached (:func:`_mid_state`); deeper
+#: pieces are evaluated directly (a piece 2^-48 of its sub-interval is below any tolerance).
+LEVELS = 48
+
+
+@njit(cache=True, nogil=True)
+def _mid_state(n, lvl, span, pa, mid, st_eta, lam, e0, c0, c1, lv_e, lv_p1, lv_p2, lv_ok, eta):  # pragma: no cover
+    """The state at the midpoint ``mid`` of a bisection piece (``st_eta[n]``: the state at its
+    start ``pa``; ``lvl``: its halves' level, of length ``span / 2^lvl``): from the piece's
+    start with the level's phi factors (computed once per level: no exponential per
+    midpoint), or directly beyond :data:`LEVELS`."""
+    if lvl >= LEVELS:
+        _state_at(mid, lam, e0, c0, c1, eta)
+        return
+    if not lv_ok[lvl]:
+        hl = span * 0.5 ** lvl
+        for i in range(lam.shape[0]):
+            lv_e[lvl, i], lv_p1[lvl, i], lv_p2[lvl, i] = _phi(lam[i], hl)
+        lv_ok[lvl] = True
+    for i in range(lam.shape[0]):
+        eta[i] = lv_e[lvl, i] * st_eta[n, i] + lv_p1[lvl, i] * (c0[i] + c1[i] * pa) + lv_p2[lvl, i] * c1[i]
+
+
+@njit(cache=True, nogil=True)
+def _cubic_minimum(g0, g1, g2, m3, d):  # pragma: no cover - compiled
+    """A lower bound of ``g0 + g1 s + g2 s^2 / 2 - m3 s^3 / 6`` over ``0 <= s <= d``: with
+    ``m3 s^3 <= m3 d s^2`` the quadratic ``g0 + g1 s + c s^2``, ``c = g2 / 2 - m3 d / 6``, at its
+    ends or, convex with its vertex inside, at the vertex."""
+    c = 0.5 * g2 - m3 * d / 6.0
+    lo = min(g0, g0 + g1 * d + c * d * d)
+    if c > 0.0:
+        sv = -g1 / (2.0 * c)
+        if 0.0 < sv < d:
+            lo = min(lo, g0 - g1 * g1 / (4.0 * c))
+    return lo
+
+
+@njit(cache=True, nogil=True)
+def _noise(a, b, eta_a, lam, e0, c0, c1, sm, su, so, u0, slope, floor):  # pragma: no cover - compiled
+    """The rounding of a switching function's modal sum on ``[a, b]`` (:func:`first_negative`):
+    64 ulps of the sum of its terms' magnitudes at both ends, plus ``floor``; ``eta_a`` the
+    state at ``a``."""
+    scale = abs(so) + abs(su[2])
+    eta = np.empty(lam.shape[0], dtype=np.complex128)
+    _state_at(b, lam, e0, c0, c1, eta)
+    for x, st in ((a, eta_a), (b, eta)):
+        scale += abs(su[0] * (u0[0] + slope[0] * x)) + abs(su[1] * (u0[1] + slope[1] * x))
+        for i in range(lam.shape[0]):
+            scale += abs(sm[i]) * abs(st[i])
+    return 64.0 * 2.2e-16 * scale + floor
 
 
 @njit(cache=True, nogil=True)
 def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, xtol, floor):  # pragma: no cover
+    """The first sign change of a switching function in ``[a, b]`` of a segment (:func:`_first_negative_at`,
+    the state at ``a`` evaluated here)."""
+    eta_a = np.empty(lam.shape[0], dtype=np.complex128)
+    _state_at(a, lam, e0, c0, c1, eta_a)
+    lv_e, lv_p1, lv_p2, lv_ok, lv_span = level_cache(lam.shape[0])
+    return _first_negative_at(a, b, ga, gb, eta_a, b - a, lv_e, lv_p1, lv_p2, lv_ok, lv_span, lam, e0, c0, c1, sm, su,
+                              so, abss, u0, slope, xtol, floor)
+
+
+@njit(cache=True, nogil=True)
+def level_cache(m):  # pragma: no cover - compiled
+    """Empty per-level phi factors for :func:`_mid_state` (``m`` modes): ``e``, phi1, phi2 of
+    each level's half-length, which levels are filled, the span they are for."""
+    return (np.empty((LEVELS, m), dtype=np.complex128), np.empty((LEVELS, m), dtype=np.complex128),
+            np.empty((LEVELS, m), dtype=np.complex128), np.zeros(LEVELS, dtype=np.bool_), np.full(1, -1.0))
+
+
+@njit(cache=True, nogil=True)
+def _first_negative_at(a, b, ga, gb, eta_a, span, lv_e, lv_p1, lv_p2, lv_ok, lv_span, lam, e0, c0, c1, sm, su, so, abss,
+                       u0, slope, xtol, floor):  # pragma: no cover
     """The first sign change of a switching function in ``[a, b]`` of a segment, rigorously.
 
     Depth-first, left piece first. A piece ``[p, p + d]`` holds no negative value when
@@ -588,7 +715,10 @@ def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, x
     velocity) is not an event at once; nor is a value within ``xtol`` of a segment's start
     (an event's instant, where the phases were made consistent). Returns ``(found, lo, hi)``: ``g(lo) >= -noise >
     g(hi)``, everything before ``lo`` proven non-negative (up to dips narrower than
-    ``xtol``), a single root in between.
+    ``xtol``), a single root in between. ``eta_a``: the reduced modal state at ``a``;
+    ``span``: the length ``b - a`` the level cache ``lv_*`` (:func:`level_cache`, kept by the
+    caller across searches of one phase) is for (the regular sub-step's nominal length, or
+    ``b - a``).
     """
     m = lam.shape[0]
     d2 = np.empty(m)
@@ -599,39 +729,51 @@ def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, x
     st_ga = np.empty(depth)
     st_gb = np.empty(depth)
     st_eta = np.empty((depth, m), dtype=np.complex128)  # the state at each piece's start
-    scale = abs(so) + abs(su[2])
-    for x in (a, b):
-        scale += abs(su[0] * (u0[0] + slope[0] * x)) + abs(su[1] * (u0[1] + slope[1] * x))
-        _state_at(x, lam, e0, c0, c1, eta)
-        for i in range(m):
-            scale += abs(sm[i]) * abs(eta[i])
-    noise = 64.0 * 2.2e-16 * scale + floor
+    st_l = np.empty(depth, dtype=np.int64)  # each piece's level: its length is (b - a) / 2^level
+    st_ra = np.empty(depth)  # each piece's start value as evaluated (before any rounding clamp)
+    absl = np.empty(m)
+    for i in range(m):
+        absl[i] = np.sqrt(lam[i].real * lam[i].real + lam[i].imag * lam[i].imag) * (1.0 + 1e-12)
+    if lv_span[0] != span:  # the level factors are for pieces of span / 2^level
+        lv_ok[:] = False
+        lv_span[0] = span
+    for i in range(m):
+        eta[i] = eta_a[i]
+    noise = -1.0  # computed when a value first is negative (most searches meet none)
+    st_ra[0] = ga
     if a == 0.0 and ga < 0.0:
         ga = 0.0  # the segment starts at an event: consistent there by construction
+    if ga < 0.0 or gb < 0.0:
+        noise = _noise(a, b, eta, lam, e0, c0, c1, sm, su, so, u0, slope, floor)
     if -noise <= ga < 0.0:
         ga = 0.0
     if -noise <= gb < 0.0 or (a == 0.0 and b <= xtol):
         gb = 0.0
     at_start = a == 0.0
     du_slope = su[0] * slope[0] + su[1] * slope[1]
-    _state_at(a, lam, e0, c0, c1, eta)
     n = 1
-    st_a[0], st_b[0], st_ga[0], st_gb[0] = a, b, ga, gb
+    st_a[0], st_b[0], st_ga[0], st_gb[0], st_l[0] = a, b, ga, gb, 0
     for i in range(m):
         st_eta[0, i] = eta[i]
     while n > 0:
         n -= 1
-        pa, pb, fa, fb = st_a[n], st_b[n], st_ga[n], st_gb[n]
+        pa, pb, fa, fb, lvl = st_a[n], st_b[n], st_ga[n], st_gb[n], st_l[n]
         d = pb - pa
-        _curvatures(pa, st_eta[n], lam, c0, c1, d2)
+        _curvatures(pa, st_eta, n, lam, c0, c1, d2)
         curv = 0.0
         bnd = 0.0
         dg = du_slope
+        g2 = 0.0  # g'' at pa: the modal part alone (the input's part is linear in time)
+        m3 = 0.0  # bounds the third derivative on the piece: eta^(3) = lam eta'', eta''(s) = e^(lam s) eta''(pa)
         for i in range(m):
-            curv += abss[i] * d2[i] * (np.exp(lam[i].real * d) if lam[i].real > 0.0 else 1.0)
+            grow = np.exp(lam[i].real * d) if lam[i].real > 0.0 else 1.0
+            curv += abss[i] * d2[i] * grow
+            m3 += abss[i] * absl[i] * d2[i] * grow
             bnd += abss[i] * d2[i] * _factor(lam[i], d)
             dv = lam[i] * st_eta[n, i] + c0[i] + c1[i] * pa
             dg += sm[i].real * dv.real - sm[i].imag * dv.imag
+            v2 = lam[i] * dv + c1[i]
+            g2 += sm[i].real * v2.real - sm[i].imag * v2.imag
         if fb < 0.0:
             if d <= xtol or (fa >= 0.0 and dg + curv * d < 0.0):
                 return True, pa, pb
@@ -640,6 +782,14 @@ def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, x
                 continue
             if fa >= 0.0 and fa + dg * d - 0.5 * curv * d * d > 0.0:
                 continue  # the concave minorant is positive at both ends
+            # the cubic minorant g(pa) + g' s + g'' s^2 / 2 - M3 s^3 / 6 >= -noise / 2 on the piece:
+            # no value the bisection could meet there counts as negative (a slip that starts with
+            # zero acceleration: g, g' = 0, g'' > 0, where the quadratic one needs the tolerance)
+            q = _cubic_minimum(st_ra[n], dg, g2, m3, d)
+            if q < 0.0 and noise < 0.0:
+                noise = _noise(a, b, eta_a, lam, e0, c0, c1, sm, su, so, u0, slope, floor)
+            if q >= 0.0 or q >= -0.5 * noise:
+                continue
             if d <= xtol or n + 2 > depth:
                 continue  # a dip narrower than the tolerance
         mid = pa + 0.5 * d
@@ -647,19 +797,24 @@ def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, x
             if fb < 0.0:
                 return True, pa, pb
             continue
-        _state_at(mid, lam, e0, c0, c1, eta)
+        _mid_state(n, lvl + 1, span, pa, mid, st_eta, lam, e0, c0, c1, lv_e, lv_p1, lv_p2, lv_ok, eta)
         fm = _row(mid, eta, sm, su, so, u0, slope)
+        fm_raw = fm
+        if fm < 0.0 and noise < 0.0:
+            noise = _noise(a, b, eta_a, lam, e0, c0, c1, sm, su, so, u0, slope, floor)
         if -noise <= fm < 0.0 or (at_start and mid <= xtol):
             fm = 0.0  # rounding, or the event instant itself (its phases were made consistent there)
         if fm < 0.0:  # the first sign change is in the left half
-            st_a[n], st_b[n], st_ga[n], st_gb[n] = pa, mid, fa, fm
+            st_a[n], st_b[n], st_ga[n], st_gb[n], st_l[n] = pa, mid, fa, fm, lvl + 1
             n += 1
         else:
             for i in range(m):
                 st_eta[n + 1, i] = st_eta[n, i]  # the left half starts where its parent did
                 st_eta[n, i] = eta[i]
-            st_a[n], st_b[n], st_ga[n], st_gb[n] = mid, pb, fm, fb
-            st_a[n + 1], st_b[n + 1], st_ga[n + 1], st_gb[n + 1] = pa, mid, fa, fm
+            st_ra[n + 1] = st_ra[n]
+            st_ra[n] = fm_raw
+            st_a[n], st_b[n], st_ga[n], st_gb[n], st_l[n] = mid, pb, fm, fb, lvl + 1
+            st_a[n + 1], st_b[n + 1], st_ga[n + 1], st_gb[n + 1], st_l[n + 1] = pa, mid, fa, fm, lvl + 1
             n += 2
     return False, a, b
 
@@ -709,7 +864,7 @@ def peak_search(lo, hi, lam, e0, c0, c1, Cr, du, off, u0, slope, best, t_best, r
         n -= 1
         pa, pb, fa, fb = st_a[n], st_b[n], st_va[n], st_vb[n]
         d = pb - pa
-        _curvatures(pa, st_eta[n], lam, c0, c1, d2)
+        _curvatures(pa, st_eta, n, lam, c0, c1, d2)
         for i in range(m):
             d2[i] *= _factor(lam[i], d)
         b2 = 0.0

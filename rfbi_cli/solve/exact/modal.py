@@ -38,6 +38,68 @@ def phi_functions(lam: np.ndarray, tau: np.ndarray | float) -> tuple[np.ndarray,
     return e, p1, p2
 
 
+def conjugate_pairs(upper: np.ndarray, lower: np.ndarray) -> np.ndarray:
+    """For each eigenvalue of ``upper`` (positive imaginary parts), the index in ``lower``
+    (negative ones) of its conjugate: the nearest to its conjugate not yet taken, in turn.
+
+    Examples
+    --------
+    >>> conjugate_pairs(np.array([-1 + 2j, -1 + 5j]), np.array([-1 - 5j, -1 - 2j])).tolist()
+    [1, 0]
+    """
+    if len(upper) == 0:
+        return np.zeros(0, dtype=int)
+    d = np.abs(lower[None, :] - np.conj(upper)[:, None])
+    first = np.argmin(d, axis=1)
+    if len(np.unique(first)) == len(first):  # every nearest one distinct: what the turns give
+        return first
+    out = np.empty(len(upper), dtype=int)
+    taken = np.zeros(len(lower), dtype=bool)
+    for i in range(len(upper)):
+        row = np.where(taken, np.inf, d[i])
+        out[i] = int(np.argmin(row))
+        taken[out[i]] = True
+    return out
+
+
+#: LAPACK dgeev and its optimal workspace by matrix size (the query costs a call of its own).
+_GEEV_LWORK: dict[int, tuple] = {}
+
+
+def eig_right(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues and right eigenvectors of a real square matrix: ``scipy.linalg.eig``'s
+    LAPACK call and result (the same workspace, the same complex vectors), without its
+    per-call checks and workspace query.
+
+    Examples
+    --------
+    >>> A = np.array([[0.0, 1.0], [-4.0, -0.4]])
+    >>> lam, V = eig_right(A)
+    >>> bool(np.allclose(A @ V, V * lam))
+    True
+    """
+    from scipy.linalg import lapack
+
+    n = A.shape[0]
+    if n not in _GEEV_LWORK:
+        geev, geev_lwork = lapack.get_lapack_funcs(("geev", "geev_lwork"), (A,))
+        _GEEV_LWORK[n] = (geev, lapack._compute_lwork(geev_lwork, n, compute_vl=0, compute_vr=1))
+    geev, lwork = _GEEV_LWORK[n]
+    wr, wi, _, vr, info = geev(A, compute_vl=0, compute_vr=1, lwork=lwork)
+    if info != 0:
+        raise FloatingPointError(f"the eigenvalue algorithm (geev) did not converge (info {info})")
+    w = wr + 1j * wi
+    if np.all(wi == 0.0):
+        return w, vr.astype(complex)
+    v = vr.astype(complex)
+    m = wi > 0
+    m[:-1] |= wi[1:] < 0  # as scipy: a LAPACK quirk (scipy ticket 709)
+    for i in np.flatnonzero(m):
+        v.imag[:, i] = vr[:, i + 1]
+        np.conj(v[:, i], v[:, i + 1])
+    return w, v
+
+
 def decomposition_error(A: np.ndarray, lam: np.ndarray, V: np.ndarray, Vinv: np.ndarray) -> float:
     """Relative residual of ``A = V diag(lam) V^-1`` on two fixed probe vectors.
 
@@ -95,15 +157,12 @@ class ModalPhase:
         real = np.nonzero(np.abs(lam.imag) <= tol)[0]
         neg = np.nonzero(lam.imag < -tol)[0]
         partner = np.full(len(lam), -1)
-        taken = np.zeros(len(neg), dtype=bool)
-        for i in pos:
-            d = np.abs(lam[neg] - np.conj(lam[i]))
-            d[taken] = np.inf
-            q = int(np.argmin(d))
-            taken[q] = True
-            partner[i] = neg[q]
+        partner[pos] = neg[conjugate_pairs(lam[pos], lam[neg])]
         self.red = np.concatenate([pos, real]).astype(int)
         self.partner = partner[self.red]
+        pair = self.partner >= 0
+        self._pair_src = np.nonzero(pair)[0]  # reduced modes with a conjugate ...
+        self._pair_dst = self.partner[pair]  # ... and where it goes in the full state
         w = np.where(self.partner >= 0, 2.0, 1.0)
         self.Cm_red = np.ascontiguousarray(self.Cm[:, self.red] * w[None, :])
         self.Cm_red_re = np.ascontiguousarray(self.Cm_red.real)
@@ -130,8 +189,7 @@ class ModalPhase:
         """The full modal state from the reduced one (conjugates filled in)."""
         eta = np.zeros(len(self.lam), dtype=complex)
         eta[self.red] = eta_red
-        pair = self.partner >= 0
-        eta[self.partner[pair]] = np.conj(eta_red[pair])
+        eta[self._pair_dst] = np.conj(eta_red[self._pair_src])
         return eta
 
     def grid_red(self, h: float, n: int):
@@ -178,7 +236,7 @@ class ModalPhase:
             # inv(V), not dgeev's left eigenvectors scaled by w^H v: those are cheaper but
             # lose accuracy where eigenvalues are close, and a stick-slip run amplifies it
             # (a friction-study case chattered with them; see tests/test_time_response.py)
-            lam, V = sla.eig(ph.A, check_finite=False)
+            lam, V = eig_right(ph.A)
             Vinv = np.linalg.inv(V)
         err = decomposition_error(ph.A, lam, V, Vinv)
         if not np.isfinite(err) or err > 1e-6:
