@@ -359,18 +359,20 @@ def _candidates(k, ts, ta, tb, yp, y, w, wsum, qrows, jx, jy, absB, maxB, peak, 
         else:
             qq = q - n_ch
             xa, ya, xb, yb = yp[jx[qq]], yp[jy[qq]], y[jx[qq]], y[jy[qq]]
-            # first with an upper estimate of the larger end's length (no hypot), then exactly
-            top = np.sqrt(max(xa * xa + ya * ya, xb * xb + yb * yb)) * (1.0 + 1e-12)
-            if top + (maxB[n_ch + qq] + maxB[n_ch + n_j + qq]) * wsum <= jpeak[qq]:
-                continue
-            top = max(np.hypot(xa, ya), np.hypot(xb, yb))
-            if top + (maxB[n_ch + qq] + maxB[n_ch + n_j + qq]) * wsum <= jpeak[qq]:
+            # first with upper estimates of the lengths (no hypot: :func:`_length_above`), then exactly
+            top_u = max(_length_above(xa, ya), _length_above(xb, yb))
+            if top_u + (maxB[n_ch + qq] + maxB[n_ch + n_j + qq]) * wsum <= jpeak[qq]:
                 continue
             bx = 0.0
             by = 0.0
             for i in range(m):
                 bx += absB[n_ch + qq, i] * w[i]
                 by += absB[n_ch + n_j + qq, i] * w[i]
+            if top_u + _length_above(bx, by) <= jpeak[qq]:
+                continue
+            top = max(np.hypot(xa, ya), np.hypot(xb, yb))
+            if top + (maxB[n_ch + qq] + maxB[n_ch + n_j + qq]) * wsum <= jpeak[qq]:
+                continue
             ub = top + np.hypot(bx, by)
             if ub <= jpeak[qq]:
                 continue
@@ -383,10 +385,24 @@ def _candidates(k, ts, ta, tb, yp, y, w, wsum, qrows, jx, jy, absB, maxB, peak, 
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _length_above(x, y):  # pragma: no cover - compiled
+    """An upper bound of ``hypot(x, y)`` without its cost: the root of the squares with a
+    margin for their rounding where they neither overflow nor underflow, else the sum of
+    the magnitudes (with the same margin)."""
+    a = max(abs(x), abs(y))
+    if 1e-150 < a < 1e150:
+        return np.sqrt(x * x + y * y) * (1.0 + 1e-12)
+    return (abs(x) + abs(y)) * (1.0 + 1e-12)
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _may_beat(x, y, peak):  # pragma: no cover - compiled
     """False only where ``hypot(x, y) <= peak`` for certain (squared lengths, a margin for
-    their rounding): the exact comparison is left to the caller."""
-    return not (x * x + y * y <= peak * peak * (1.0 - 1e-12)) or peak <= 0.0
+    their rounding, where nothing under- or overflows): the exact comparison is left to
+    the caller."""
+    if not (1e-150 < peak < 1e150 and abs(x) < 1e150 and abs(y) < 1e150):
+        return True
+    return not (x * x + y * y <= peak * peak * (1.0 - 1e-12))
 
 
 @njit(cache=True, nogil=True)

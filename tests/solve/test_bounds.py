@@ -89,6 +89,65 @@ def test_first_negative_finds_a_dip_between_two_positive_samples():
     assert not found
 
 
+def flat_start(k, amp, lam, const):
+    """Kernel arguments for ``g(s) = k s^2 + Re(amp (e^{lam s} - 1)) - Re(amp lam) s``: zero
+    value and slope at the start (a slip that begins at the friction limit), ``g''(0) = 2k +
+    Re(amp lam^2)``; a zero mode carries the polynomial part, ``const`` the offset."""
+    lam_a = np.array([0j, lam])
+    e0 = np.array([-const - amp.real + 0j, amp])
+    c0 = np.array([-(amp * lam).real + 0j, 0j])
+    c1 = np.array([2.0 * k + 0j, 0j])
+    sm = np.ones(2, dtype=complex)
+
+    def g(t):
+        return k * t * t + (amp * (np.exp(lam * t) - 1.0)).real - (amp * lam).real * t
+
+    return (lam_a, e0, c0, c1, sm, np.zeros(3), float(const), np.abs(sm), np.array([0.0, 0.0, 1.0]),
+            np.zeros(3)), g
+
+
+def test_first_negative_from_a_flat_start_against_a_dense_grid():
+    """Functions that start at zero with zero slope (the cubic minorant's case: g'' and a
+    bound of the third derivative prune the pieces at the start): a sign change the dense
+    grid sees is found, bracketed around its first negative sample, and none is reported
+    where the grid sees none, over random mixtures of a slow parabola and a lightly damped
+    fast mode."""
+    rng = np.random.default_rng(12)
+    d, xtol = 1e-3, 1e-12
+    tt = np.linspace(0.0, d, 200001)
+    seen = {"found": 0, "none": 0}
+    # first, g'' > 0 at the start from the fast mode itself and a dip one period later (the
+    # damping's share of the slope): a cubic bound too small would prune it
+    cases = [(-100.0 + 2j * np.pi * f, -0.1 + 0j, 0.0, 0.3) for f in (1100.0, 1500.0, 2500.0, 3300.0)]
+    for trial in range(150):
+        f = rng.uniform(300.0, 3000.0)
+        amp = 10.0 ** rng.uniform(-4, 0) * np.exp(2j * np.pi * rng.uniform())
+        k = rng.choice([-1.0, 1.0, 1.0]) * 10.0 ** rng.uniform(2, 8)
+        cases.append((-rng.uniform(5.0, 200.0) + 2j * np.pi * f, amp, k, rng.uniform(-1.0, 1.0)))
+    for trial, (lam, amp, k, const) in enumerate(cases):
+        args, g = flat_start(k, amp, lam, const)
+        y = g(tt)
+        scale = np.abs(y).max() + abs(amp)
+        e0 = args[1]
+        ends = abs(const) + np.abs(e0).sum() + abs(e0[0] + args[2][0] * d + k * d * d) + abs(amp * np.exp(lam * d))
+        noise = 2 * 64 * 2.2e-16 * ends  # twice the rounding first_negative allows (its terms at both ends)
+        beyond = tt > 1e-9
+        if -1e-9 * scale < y[beyond].min() < 0.0:
+            continue  # too close to zero for the grid to decide
+        found, lo, hi = first_negative(0.0, d, 0.0, float(g(d)), *args, xtol, 0.0)
+        if y[beyond].min() >= 0.0:
+            assert not found, trial
+            seen["none"] += 1
+        else:
+            first = tt[beyond][np.argmax(y[beyond] < -noise)]  # the first sample beyond the rounding
+            assert found and g(hi) < 0.0 <= g(lo) + noise, trial
+            assert lo - 5e-9 <= first, (trial, lo, first)  # nothing clearly negative before the bracket
+            after = (tt >= lo) & (y < 0.0)
+            assert tt[np.argmax(after)] <= hi + 5e-9, (trial, lo, hi)  # its sign change is inside
+            seen["found"] += 1
+    assert seen["found"] > 20 and seen["none"] > 20, seen
+
+
 def test_peak_search_finds_the_crest_between_samples():
     """The maximum of |Re(e^{lam t})| on a sub-interval holding one crest, to the tolerance."""
     lam = -30.0 + 2j * np.pi * 1500.0
