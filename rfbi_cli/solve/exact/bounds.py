@@ -15,7 +15,9 @@ the sub-interval's length, not at a fixed frequency. So ``g`` has no zero in the
 sub-interval when both end values exceed ``B``, and ``|g|`` cannot exceed its larger
 end value plus ``B`` (for a journal orbit, the length of the x and y bounds). A
 sub-interval that fails is searched by bisection with the same bound
-(:func:`~rfbi_cli.solve.kernels.first_negative`, :func:`~rfbi_cli.solve.kernels.peak_search`).
+(:func:`~rfbi_cli.solve.kernels.first_negative`, :func:`~rfbi_cli.solve.kernels.peak_search`);
+the event search also drops a piece whose quadratic or cubic Taylor minorant (the next
+derivative bounded from the modes: ``eta''' = lambda eta''``) stays non-negative.
 A conjugate pair is one reduced mode with its output coefficient doubled.
 """
 
