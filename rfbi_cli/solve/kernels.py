@@ -103,8 +103,6 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
     fsub = np.empty(m)  # the bound factors of an irregular sub-interval
     sar = np.empty(m)
     sai = np.empty(m)
-    ea = np.empty(m, dtype=np.complex128)
-    lv_e, lv_p1, lv_p2, lv_ok, lv_span = level_cache(m)  # the searches' level factors, across the phase
     lam_r = np.empty(m)
     lam_i = np.empty(m)
     for i in range(m):
@@ -160,30 +158,18 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
             sai[i] = ei[i]
         xtol = max(xtol_rel * taus[ns - 1], 1e-15) if ns > 0 else 1e-15
         for j in range(ns):
-            have_ea = False  # ea: the state at this sub-interval's start, for the searches
             tau = taus[j]
             ta = taus[j - 1] if j > 0 else 0.0
             delta = tau - ta
             # the modes' weights on this sub-interval, from the state at its start
-            regular = abs(delta * n_sub - h) <= 1e-9 * h
+            regular = not partial and abs(delta * n_sub - h) <= 1e-9 * h
             if regular:
                 wsum = _weights(sar, sai, fgrid, lam_r, lam_i, b0r, b0i, b1r, b1i, ta, w)
             else:
                 for i in range(m):
                     fsub[i] = _factor(lam[i], delta)
                 wsum = _weights(sar, sai, fsub, lam_r, lam_i, b0r, b0i, b1r, b1i, ta, w)
-            if partial and regular and j > 0:
-                # a regular sub-step of a segment that starts inside its interval: from the
-                # previous sample with the one-sub-step factors (no exponential per sample)
-                for i in range(m):
-                    pr, pim = sar[i], sai[i]
-                    br = b0r[i] + b1r[i] * ta
-                    bi = b0i[i] + b1i[i] * ta
-                    jr[i] = (Er[0, i] * pr - Ei[0, i] * pim + P1r[0, i] * br - P1i[0, i] * bi
-                             + P2r[0, i] * b1r[i] - P2i[0, i] * b1i[i])
-                    ji[i] = (Er[0, i] * pim + Ei[0, i] * pr + P1r[0, i] * bi + P1i[0, i] * br
-                             + P2r[0, i] * b1i[i] + P2i[0, i] * b1r[i])
-            elif partial:
+            if partial:
                 for i in range(m):
                     e, p1, p2 = _phi(lam[i], tau)
                     v = e * complex(er[i], ei[i]) + p1 * complex(b0r[i], b0i[i]) + p2 * complex(b1r[i], b1i[i])
@@ -234,14 +220,9 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                         c0[i] = complex(b0r[i], b0i[i])
                         c1[i] = complex(b1r[i], b1i[i])
                     stored = True
-                if not have_ea:
-                    for i in range(m):
-                        ea[i] = complex(sar[i], sai[i])
-                    have_ea = True
                 uu, ss = np.array([u0x, u0y, 1.0]), np.array([sx, sy, 0.0])
-                found, flo, fhi = _first_negative_at(ta, tau, gp[r], acc, ea, h / n_sub if regular else tau - ta,
-                                                     lv_e, lv_p1, lv_p2, lv_ok, lv_span, lam, e0, c0, c1, Sm[r],
-                                                     Su[r], So[r], absS[r], uu, ss, xtol, floor[r])
+                found, flo, fhi = first_negative(ta, tau, gp[r], acc, lam, e0, c0, c1, Sm[r], Su[r], So[r], absS[r],
+                                                 uu, ss, xtol, floor[r])
                 if not found:
                     continue
                 if best_row >= 0 and flo < best_hi and fhi > best_lo:
@@ -642,29 +623,6 @@ def _curvatures(a, st, n, lam, c0, c1, d2):  # pragma: no cover - compiled
         d2[i] = np.sqrt(v.real * v.real + v.imag * v.imag)
 
 
-#: Bisection levels whose half-length phi factors are cached (:func:`_mid_state`); deeper
-#: pieces are evaluated directly (a piece 2^-48 of its sub-interval is below any tolerance).
-LEVELS = 48
-
-
-@njit(cache=True, nogil=True)
-def _mid_state(n, lvl, span, pa, mid, st_eta, lam, e0, c0, c1, lv_e, lv_p1, lv_p2, lv_ok, eta):  # pragma: no cover
-    """The state at the midpoint ``mid`` of a bisection piece (``st_eta[n]``: the state at its
-    start ``pa``; ``lvl``: its halves' level, of length ``span / 2^lvl``): from the piece's
-    start with the level's phi factors (computed once per level: no exponential per
-    midpoint), or directly beyond :data:`LEVELS`."""
-    if lvl >= LEVELS:
-        _state_at(mid, lam, e0, c0, c1, eta)
-        return
-    if not lv_ok[lvl]:
-        hl = span * 0.5 ** lvl
-        for i in range(lam.shape[0]):
-            lv_e[lvl, i], lv_p1[lvl, i], lv_p2[lvl, i] = _phi(lam[i], hl)
-        lv_ok[lvl] = True
-    for i in range(lam.shape[0]):
-        eta[i] = lv_e[lvl, i] * st_eta[n, i] + lv_p1[lvl, i] * (c0[i] + c1[i] * pa) + lv_p2[lvl, i] * c1[i]
-
-
 @njit(cache=True, nogil=True)
 def _cubic_minimum(g0, g1, g2, m3, d):  # pragma: no cover - compiled
     """A lower bound of ``g0 + g1 s + g2 s^2 / 2 - m3 s^3 / 6`` over ``0 <= s <= d``: with
@@ -696,26 +654,6 @@ def _noise(a, b, eta_a, lam, e0, c0, c1, sm, su, so, u0, slope, floor):  # pragm
 
 @njit(cache=True, nogil=True)
 def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, xtol, floor):  # pragma: no cover
-    """The first sign change of a switching function in ``[a, b]`` of a segment (:func:`_first_negative_at`,
-    the state at ``a`` evaluated here)."""
-    eta_a = np.empty(lam.shape[0], dtype=np.complex128)
-    _state_at(a, lam, e0, c0, c1, eta_a)
-    lv_e, lv_p1, lv_p2, lv_ok, lv_span = level_cache(lam.shape[0])
-    return _first_negative_at(a, b, ga, gb, eta_a, b - a, lv_e, lv_p1, lv_p2, lv_ok, lv_span, lam, e0, c0, c1, sm, su,
-                              so, abss, u0, slope, xtol, floor)
-
-
-@njit(cache=True, nogil=True)
-def level_cache(m):  # pragma: no cover - compiled
-    """Empty per-level phi factors for :func:`_mid_state` (``m`` modes): ``e``, phi1, phi2 of
-    each level's half-length, which levels are filled, the span they are for."""
-    return (np.empty((LEVELS, m), dtype=np.complex128), np.empty((LEVELS, m), dtype=np.complex128),
-            np.empty((LEVELS, m), dtype=np.complex128), np.zeros(LEVELS, dtype=np.bool_), np.full(1, -1.0))
-
-
-@njit(cache=True, nogil=True)
-def _first_negative_at(a, b, ga, gb, eta_a, span, lv_e, lv_p1, lv_p2, lv_ok, lv_span, lam, e0, c0, c1, sm, su, so, abss,
-                       u0, slope, xtol, floor):  # pragma: no cover
     """The first sign change of a switching function in ``[a, b]`` of a segment, rigorously.
 
     Depth-first, left piece first. A piece ``[p, p + d]`` holds no negative value when
@@ -731,10 +669,7 @@ def _first_negative_at(a, b, ga, gb, eta_a, span, lv_e, lv_p1, lv_p2, lv_ok, lv_
     velocity) is not an event at once; nor is a value within ``xtol`` of a segment's start
     (an event's instant, where the phases were made consistent). Returns ``(found, lo, hi)``: ``g(lo) >= -noise >
     g(hi)``, everything before ``lo`` proven non-negative (up to dips narrower than
-    ``xtol``), a single root in between. ``eta_a``: the reduced modal state at ``a``;
-    ``span``: the length ``b - a`` the level cache ``lv_*`` (:func:`level_cache`, kept by the
-    caller across searches of one phase) is for (the regular sub-step's nominal length, or
-    ``b - a``).
+    ``xtol``), a single root in between.
     """
     m = lam.shape[0]
     d2 = np.empty(m)
@@ -745,14 +680,12 @@ def _first_negative_at(a, b, ga, gb, eta_a, span, lv_e, lv_p1, lv_p2, lv_ok, lv_
     st_ga = np.empty(depth)
     st_gb = np.empty(depth)
     st_eta = np.empty((depth, m), dtype=np.complex128)  # the state at each piece's start
-    st_l = np.empty(depth, dtype=np.int64)  # each piece's level: its length is (b - a) / 2^level
     st_ra = np.empty(depth)  # each piece's start value as evaluated (before any rounding clamp)
     absl = np.empty(m)
     for i in range(m):
         absl[i] = np.sqrt(lam[i].real * lam[i].real + lam[i].imag * lam[i].imag) * (1.0 + 1e-12)
-    if lv_span[0] != span:  # the level factors are for pieces of span / 2^level
-        lv_ok[:] = False
-        lv_span[0] = span
+    eta_a = np.empty(m, dtype=np.complex128)
+    _state_at(a, lam, e0, c0, c1, eta_a)
     for i in range(m):
         eta[i] = eta_a[i]
     noise = -1.0  # computed when a value first is negative (most searches meet none)
@@ -768,12 +701,12 @@ def _first_negative_at(a, b, ga, gb, eta_a, span, lv_e, lv_p1, lv_p2, lv_ok, lv_
     at_start = a == 0.0
     du_slope = su[0] * slope[0] + su[1] * slope[1]
     n = 1
-    st_a[0], st_b[0], st_ga[0], st_gb[0], st_l[0] = a, b, ga, gb, 0
+    st_a[0], st_b[0], st_ga[0], st_gb[0] = a, b, ga, gb
     for i in range(m):
         st_eta[0, i] = eta[i]
     while n > 0:
         n -= 1
-        pa, pb, fa, fb, lvl = st_a[n], st_b[n], st_ga[n], st_gb[n], st_l[n]
+        pa, pb, fa, fb = st_a[n], st_b[n], st_ga[n], st_gb[n]
         d = pb - pa
         _curvatures(pa, st_eta, n, lam, c0, c1, d2)
         curv = 0.0
@@ -813,7 +746,7 @@ def _first_negative_at(a, b, ga, gb, eta_a, span, lv_e, lv_p1, lv_p2, lv_ok, lv_
             if fb < 0.0:
                 return True, pa, pb
             continue
-        _mid_state(n, lvl + 1, span, pa, mid, st_eta, lam, e0, c0, c1, lv_e, lv_p1, lv_p2, lv_ok, eta)
+        _state_at(mid, lam, e0, c0, c1, eta)
         fm = _row(mid, eta, sm, su, so, u0, slope)
         fm_raw = fm
         if fm < 0.0 and noise < 0.0:
@@ -821,7 +754,7 @@ def _first_negative_at(a, b, ga, gb, eta_a, span, lv_e, lv_p1, lv_p2, lv_ok, lv_
         if -noise <= fm < 0.0 or (at_start and mid <= xtol):
             fm = 0.0  # rounding, or the event instant itself (its phases were made consistent there)
         if fm < 0.0:  # the first sign change is in the left half
-            st_a[n], st_b[n], st_ga[n], st_gb[n], st_l[n] = pa, mid, fa, fm, lvl + 1
+            st_a[n], st_b[n], st_ga[n], st_gb[n] = pa, mid, fa, fm
             n += 1
         else:
             for i in range(m):
@@ -829,8 +762,8 @@ def _first_negative_at(a, b, ga, gb, eta_a, span, lv_e, lv_p1, lv_p2, lv_ok, lv_
                 st_eta[n, i] = eta[i]
             st_ra[n + 1] = st_ra[n]
             st_ra[n] = fm_raw
-            st_a[n], st_b[n], st_ga[n], st_gb[n], st_l[n] = mid, pb, fm, fb, lvl + 1
-            st_a[n + 1], st_b[n + 1], st_ga[n + 1], st_gb[n + 1], st_l[n + 1] = pa, mid, fa, fm, lvl + 1
+            st_a[n], st_b[n], st_ga[n], st_gb[n] = mid, pb, fm, fb
+            st_a[n + 1], st_b[n + 1], st_ga[n + 1], st_gb[n + 1] = pa, mid, fa, fm
             n += 2
     return False, a, b
 
