@@ -659,7 +659,13 @@ def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, x
     Depth-first, left piece first. A piece ``[p, p + d]`` holds no negative value when
     both its ends exceed the interpolation bound, or, from a non-negative start, when the
     concave minorant ``g(p) + g'(p) s - M s^2 / 2`` (``M`` bounds ``|g''|`` on the piece)
-    is positive at its end. A piece with a sign change at its ends is the bracket once
+    is positive at its end, or when the cubic minorant ``g(p) + g'(p) s + g''(p) s^2 / 2 -
+    M3 s^3 / 6`` (``M3`` bounds the third derivative: a mode's is ``lambda`` times its
+    second) stays above half the rounding allowance below zero on it (:func:`_cubic_minimum`;
+    from the start value as evaluated, so no value the bisection could meet there would
+    count as negative: the search returns what it would without this test; it is what
+    ends the search of a slip that starts at the friction limit, flat in value and
+    slope). A piece with a sign change at its ends is the bracket once
     ``g`` is provably monotone on it (``g'(p) + M d < 0``: one root) or narrower than
     ``xtol``. Other pieces are halved, down to ``xtol``. A value counts as negative
     below ``-noise``, the rounding of the modal sum (64 ulps of the sum of its terms'
