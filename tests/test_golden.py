@@ -10,7 +10,10 @@ unit into their names and four stability and contact columns were added; and onc
 the exact solver's bounds between samples replaced its sampling (issue 12: two short slips of
 `rotor-rfbi-structure` found, 15 -> 17 events; the journal ratio up to 1.2e-3 relative, every
 other peak within 1e-9) and the per-disk and per-bearing columns were added; and in the last bits (7e-11 relative, the
-same events) when the event was located in the compiled kernel. Every value must
+same events) when the event was located in the compiled kernel; and in the last bits once more
+(at most 4.1e-10 relative, the residual machine slip; every event, status and the printout
+unchanged) when the whole event path moved into compiled code (issue 12), whose loop
+compiles the sampling kernel into itself and rounds differently. Every value must
 come back bit-identical: the table's
 columns, their order and dtypes, every float to the last bit, and the text ``rfbi run``
 prints. Only wall times (and the package version) may differ.
@@ -73,7 +76,8 @@ def _numbers_digest() -> str:
 
 
 #: The golden numbers of each model revision (rfbi_cli.study.ids.MODEL_REVISION).
-GOLDEN_NUMBERS = {2: "837965da1de8d8d3502748853ea75e453a1dc4618bf03e4fb7be89c4726d13ad", 3: "e0e588f71ac024c8b02a895e29adc75446391a26fa7fc03a3a02f324e81a8871"}
+GOLDEN_NUMBERS = {2: "837965da1de8d8d3502748853ea75e453a1dc4618bf03e4fb7be89c4726d13ad", 3: "e0e588f71ac024c8b02a895e29adc75446391a26fa7fc03a3a02f324e81a8871",
+                  4: "aeeb4f9182169a778a671ae6411650ac73f79141133b9cdc06ee551db070697f"}
 
 
 def test_the_golden_numbers_belong_to_the_model_revision():
