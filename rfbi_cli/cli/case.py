@@ -141,8 +141,32 @@ def _spectra_settings(cfg, out: Optional[Path]):
     return spec
 
 
+def _case_suite(files: list, option: str | None) -> tuple[Optional[str], bool]:
+    """The suite ``rfbi run`` runs: ``--suite`` (``option``) or a case file's ``suite:``
+    section, and whether it is a case file's. One source only.
+
+    Raises
+    ------
+    InputError
+        Two sources: a second case file with a ``suite:``, or a case file's and ``--suite``.
+    """
+    from ..config.loader import read_yaml
+
+    found: Optional[str] = None
+    for f in files:
+        raw, lines = read_yaml(f)
+        if not isinstance(raw, dict) or "suite" not in raw:
+            continue
+        if found is not None or option is not None:
+            other = f"the suite of {found}" if found is not None else "--suite"
+            raise InputError(f"one suite per run: this suite: section and {other}", str(f), "suite",
+                             lines.get(("suite",)))
+        found = str(f)
+    return (found, True) if found is not None else (option, False)
+
+
 def _run_suite(cfg, suite: str, confs: list[str], out: Optional[Path], history: Optional[Path],
-               spectra: Optional[Path]) -> None:
+               spectra: Optional[Path], in_case: bool = False) -> None:
     """``rfbi run --suite``: the case once per record, the peaks and the statistics
     (:mod:`rfbi_cli.study.suite_case`)."""
     from ..study.suite_case import load_run_suite, run_suite_case
@@ -157,7 +181,7 @@ def _run_suite(cfg, suite: str, confs: list[str], out: Optional[Path], history: 
 
         stats_path = spectra.with_name(f"{spectra.stem}-stats{spectra.suffix}")
         check_output_file(stats_path, "spectra", TABLE_SUFFIXES)
-    scaled, base_dir = load_run_suite(suite, cfg)
+    scaled, base_dir = load_run_suite(suite, cfg, in_case=in_case)
     for warning in scaled.warnings:
         typer.echo(f"rfbi: warning: {warning}", err=True)
     typer.echo(f"{cfg.machine.speed_rpm:g} rpm; T_s = {cfg.building.period:g} s; method {cfg.solver.method}; "
@@ -201,7 +225,7 @@ def run(
     history: Annotated[Optional[Path], typer.Option(metavar="FILE", help="Write time histories (.parquet or .csv).")] = None,
     output_dt: Annotated[Optional[float], typer.Option(metavar="SECONDS", help="Step of the written histories [s] (solver.output_dt).")] = None,
     spectra: Annotated[Optional[Path], typer.Option(metavar="FILE", help="Write floor response spectra (.parquet or .csv; settings: the config's spectra section, or its defaults).")] = None,
-    suite: Annotated[Optional[str], typer.Option(metavar="FILE|RECORDS", help="Run the case once per record of a suite: a YAML file with a study's suite: section (records, scale, target...), or records as rfbi spectra takes them (library, a folder or glob of .AT2 files; unscaled). Prints each record's peaks and the statistics over the records.")] = None,
+    suite: Annotated[Optional[str], typer.Option(metavar="FILE|RECORDS", help="Run the case once per record of a suite: a YAML file with a study's suite: section (records, scale, target...), or records as rfbi spectra takes them (library, a folder or glob of .AT2 files; unscaled). A case file may hold the suite: section instead. Prints each record's peaks and the statistics over the records.")] = None,
 ) -> None:
     """Run one case: the seismic time response and its peaks (docs/model.md section 7).
 
@@ -216,6 +240,7 @@ def run(
       rfbi run --set spectra.damping=[0.02,0.05] --spectra floors.csv
       rfbi run case.yaml --suite my-suite.yaml --out suite-peaks.json
       rfbi run --suite library --configuration rotor-rfbi-structure
+      rfbi run case-with-a-suite-section.yaml
     """
     from ..config import load_config
     from ..case.excitation import make_excitation
@@ -231,13 +256,14 @@ def run(
         sets.append(f"solver.output_dt={output_dt}")
     from ..paths import check_output_file
 
-    cfg = load_config(files, sets)
+    suite, in_case = _case_suite(files, suite)  # --suite, or a case file's suite: section
+    cfg = load_config(files, sets, sections=("suite",) if in_case else ())
     check_output_file(out, "out")  # before any work: nothing is computed for nothing
     check_output_file(history, "history", TABLE_SUFFIXES)
     check_output_file(spectra, "spectra", TABLE_SUFFIXES)
     confs = configuration or list(CONFIGURATIONS)
     if suite is not None:
-        _run_suite(cfg, suite, confs, out, history, spectra)
+        _run_suite(cfg, suite, confs, out, history, spectra, in_case)
         return
     spec = _spectra_settings(cfg, spectra)
     base_dir = case.parent if case else None

@@ -305,8 +305,10 @@ def validate(data: dict, prov: Provenance, default_source: str = "config") -> Co
     return cfg
 
 
-def load_config(files: Sequence[str | Path] = (), sets: Sequence[str] = ()) -> Config:
-    """Defaults, then each file, then each ``--set KEY=VALUE``: validated.
+def load_config(files: Sequence[str | Path] = (), sets: Sequence[str] = (), sections: Sequence[str] = ()) -> Config:
+    """Defaults, then each file, then each ``--set KEY=VALUE``: validated. ``sections``: top-level
+    keys of the files that are not the config's but their caller's (``rfbi run`` reads a case
+    file's ``suite:``), left out.
 
     Examples
     --------
@@ -318,6 +320,9 @@ def load_config(files: Sequence[str | Path] = (), sets: Sequence[str] = ()) -> C
     prov = Provenance()
     for f in files:
         raw, lines = read_yaml(f)
+        if sections and isinstance(raw, dict):
+            raw = {k: v for k, v in raw.items() if k not in sections}
+            lines = {path: line for path, line in lines.items() if not path or path[0] not in sections}
         _check_known(raw, data, lines, str(f))
         data = deep_merge(data, raw)
         for path, line in lines.items():

@@ -8,7 +8,8 @@ the records are those of ``rfbi stats`` (:func:`.stats.record_statistics`).
 
 ``--suite`` names either a YAML file holding a study's ``suite:`` section (and nothing
 else, so that it can be pasted into a study), or records as ``rfbi spectra`` takes them
-(``library``, a folder or glob of PEER .AT2 files, a record), run unscaled.
+(``library``, a folder or glob of PEER .AT2 files, a record), run unscaled. A case file may
+also hold the ``suite:`` section beside its config (``rfbi run case.yaml``).
 """
 
 from __future__ import annotations
@@ -39,9 +40,10 @@ def window_of(cfg: Config) -> dict[str, Any]:
     return {"start": e.start, "duration": e.duration, "taper": e.taper}
 
 
-def load_run_suite(text: str, cfg: Config, cwd: Path | None = None) -> tuple[StudySuite, Path]:
+def load_run_suite(text: str, cfg: Config, cwd: Path | None = None, in_case: bool = False) -> tuple[StudySuite, Path]:
     """The suite ``rfbi run --suite TEXT`` names, scaled over ``cfg``'s window, and the
-    folder its record references are relative to.
+    folder its record references are relative to. ``in_case``: ``TEXT`` is the case file
+    itself, whose ``suite:`` section sits beside the config's keys.
 
     Raises
     ------
@@ -65,7 +67,7 @@ def load_run_suite(text: str, cfg: Config, cwd: Path | None = None) -> tuple[Stu
 
         raw, lines = read_yaml(p)
         others = [k for k in raw if k != "suite"]
-        if others:
+        if others and not in_case:
             raise InputError("a suite file holds a study's suite: section only (records, scale, target, ...), "
                              f"got the key {others[0]!r}", str(p), str(others[0]), lines.get((others[0],)))
         if "suite" not in raw:

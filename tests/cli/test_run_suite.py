@@ -146,3 +146,31 @@ def test_a_window_longer_than_a_record_of_the_suite_names_the_record_and_the_win
     err = assert_input_error(proc, "--suite:", "RSN1690_NORTH151_SYL090-hor1", "record length 19.98 s",
                              "excitation.duration", "duration: null")
     assert "record 1/" not in proc.stderr, err
+
+
+def test_a_case_files_suite_section_runs_as_the_suite_option(suite_run, cli):
+    """A case file may hold the suite: section beside its config: ``rfbi run case.yaml`` is
+    ``rfbi run --suite suite.yaml`` with the rest of the file as the config (the same records,
+    factors and peaks, to the last bit)."""
+    d, _, doc = suite_run
+    case = d / "case.yaml"
+    case.write_text("excitation:\n  duration: 3\nspectra:\n  periods: 0.05:3:12\n  damping: [0.02, 0.05]\n" + SUITE)
+    out = d / "case-peaks.json"
+    proc = cli("run", str(case), "--configuration", CONF, "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    got = json.loads(out.read_text())
+    assert [r["record"] for r in got["records"]] == [r["record"] for r in doc["records"]]
+    for a, b in zip(got["records"], doc["records"]):
+        assert a["scale_factor"] == b["scale_factor"]
+        for col in COMPARED:
+            assert a["cases"][CONF][col] == b["cases"][CONF][col], col
+    assert got["config"]["excitation"]["duration"] == 3  # the file's config, its suite: left out of it
+
+
+def test_a_case_files_suite_and_the_suite_option_are_one_line(cli, tmp_path):
+    case = tmp_path / "case.yaml"
+    case.write_text("excitation:\n  duration: 1\n" + SUITE)
+    assert_input_error(cli("run", str(case), "--suite", "library"), "case.yaml:3:", "suite",
+                       "one suite per run")
+    # elsewhere a suite: is not a config's key
+    assert_input_error(cli("eigen", "--config", str(case), "--rpm", "880"), "case.yaml:3:", "unknown key")
