@@ -12,8 +12,9 @@ the exact solver's bounds between samples replaced its sampling (issue 12: two s
 other peak within 1e-9) and the per-disk and per-bearing columns were added; and in the last bits (7e-11 relative, the
 same events) when the event was located in the compiled kernel; and in the last bits once more
 (at most 4.1e-10 relative, the residual machine slip; every event, status and the printout
-unchanged) when the whole event path moved into compiled code (issue 12), whose loop
-compiles the sampling kernel into itself and rounds differently. Every value must
+unchanged) when the whole event path moved into compiled code (issue 12) and the sampling
+kernel lost its fastmath flags, with which a process that compiled the kernels rounded
+differently from one that loaded them from numba's cache. Every value must
 come back bit-identical: the table's
 columns, their order and dtypes, every float to the last bit, and the text ``rfbi run``
 prints. Only wall times (and the package version) may differ.
@@ -77,7 +78,7 @@ def _numbers_digest() -> str:
 
 #: The golden numbers of each model revision (rfbi_cli.study.ids.MODEL_REVISION).
 GOLDEN_NUMBERS = {2: "837965da1de8d8d3502748853ea75e453a1dc4618bf03e4fb7be89c4726d13ad", 3: "e0e588f71ac024c8b02a895e29adc75446391a26fa7fc03a3a02f324e81a8871",
-                  4: "aeeb4f9182169a778a671ae6411650ac73f79141133b9cdc06ee551db070697f"}
+                  4: "35a0fa0f07461f8648808e546c0eb5ab44921db6a7281a68676ca06fdd1a8ada"}
 
 
 def test_the_golden_numbers_belong_to_the_model_revision():

@@ -473,11 +473,20 @@ def _save(eta, eta_buf, floor, floor_buf):  # pragma: no cover - compiled
         floor_buf[i] = floor[i]
 
 
+def _compiled_here() -> list:
+    """This module's numba dispatchers that keep a cache (:func:`march` and every kernel it
+    compiles into itself)."""
+    return [f for f in globals().values()
+            if getattr(f, "_cache", None) is not None and getattr(getattr(f, "py_func", None), "__module__", None) == __name__]
+
+
 def _flush_if_kernels_changed() -> None:
-    """numba's cache of :func:`march` is keyed by this file's stamp alone, yet it compiles
-    :func:`.kernels.advance` into itself: after an edit of kernels.py (a merge, an upgrade)
-    the cached march would run the old advance. So the digest of kernels.py is kept beside
-    the cache, and the cached march is dropped when it changes."""
+    """numba's cache of this module's kernels is keyed by this file's stamp alone, yet
+    :func:`march` compiles :func:`.kernels.advance` and :func:`.kernels.take_point` into
+    itself: after an edit of kernels.py (a merge, an upgrade) a cached march would run the
+    old sampling. So the digest of kernels.py is kept beside the cache, and when it changes
+    every cached kernel of this module is dropped (not march alone: a kernel march calls
+    keeps its own compiled code in the cache too)."""
     import hashlib
     import os
 
@@ -493,7 +502,8 @@ def _flush_if_kernels_changed() -> None:
                     return
         except OSError:
             pass
-        march._cache.flush()
+        for dispatcher in _compiled_here():
+            dispatcher._cache.flush()
         with open(stamp, "w") as f:
             f.write(digest)
     except (OSError, AttributeError):

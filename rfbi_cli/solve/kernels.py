@@ -44,9 +44,13 @@ def segment_taus(t_k, h, n_sub, t0, out):  # pragma: no cover - compiled
     return ns
 
 
-#: Reassociation (and fused multiply-adds) let the dot products over the modes vectorise;
-#: not the full fastmath set, whose no-NaN/no-inf assumptions would drop the finiteness checks.
-FAST = {"reassoc", "contract"}
+#: No fastmath flags. Reassociation and fused multiply-adds (``{"reassoc", "contract"}``, used
+#: until model revision 4) let the dot products over the modes vectorise (about 10% of a full
+#: case), but they let LLVM round differently wherever it inlines this kernel: a process that
+#: compiled the kernels gave other last bits (1e-12 relative) than one that loaded them from
+#: numba's cache, so a result depended on which process had compiled. Without them every
+#: compilation rounds as IEEE arithmetic says, and results are the same to the last bit.
+FAST: set = set()
 
 
 @njit(cache=True, nogil=True, fastmath=FAST)

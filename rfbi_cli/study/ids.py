@@ -20,8 +20,9 @@ from ..model.system import CONFIGURATIONS, ISOLATOR_NAMES
 #: mixing old rows with new ones. 1: up to the reduced rotor basis; 2: the reduced basis by
 #: default and the exact solver's bounds between samples (issue 12); 3: the event located in the
 #: compiled kernel (peaks within 1e-10 of revision 2, the same events); 4: the whole event path
-#: in compiled code and the EDF's series law at mu N(t) (RFBI peaks within 1e-8 of revision 3,
-#: the same events; EDF rows where the plate slides change). ``tests/test_golden.py``
+#: in compiled code, the sampling kernel without fastmath flags and the EDF's series law at
+#: mu N(t) (RFBI peaks within 1e-8 of revision 3, the same events; EDF rows where the plate
+#: slides change). ``tests/test_golden.py``
 #: pins the golden table's numbers to this revision: new numbers need a new revision.
 MODEL_REVISION = 4
 

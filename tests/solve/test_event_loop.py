@@ -176,15 +176,18 @@ def test_the_cached_march_is_dropped_when_kernels_py_changes(monkeypatch, tmp_pa
         def flush(self):
             flushed.append(True)
 
-    monkeypatch.setattr(event_kernels.march, "_cache", FakeCache())
+    compiled = event_kernels._compiled_here()
+    assert event_kernels.march in compiled and event_kernels.enter in compiled and len(compiled) >= 10
+    for dispatcher in compiled:
+        monkeypatch.setattr(dispatcher, "_cache", FakeCache())
     stamp = tmp_path / "event_kernels.kernels-digest"
     stamp.write_text("a digest of another kernels.py")
     event_kernels._flush_if_kernels_changed()
-    assert flushed == [True]
+    assert flushed == [True] * len(compiled)  # every cached kernel of the module, not march alone
     current = stamp.read_text()
     assert current != "a digest of another kernels.py" and len(current) == 40
     event_kernels._flush_if_kernels_changed()
-    assert flushed == [True] and stamp.read_text() == current
+    assert flushed == [True] * len(compiled) and stamp.read_text() == current
 
 
 def test_uplift_and_landing_resolve_alike_in_compiled_code_and_in_python(monkeypatch):
