@@ -119,7 +119,7 @@ class SuiteRun:
 
         rows = []
         for rec in self.records:
-            for j, c in enumerate(rec.cases):
+            for c in rec.cases:
                 conf_index = self.configurations.index(c.configuration)
                 rows.append({"case_index": 0, "configuration": c.configuration, "configuration_index": conf_index,
                              **rec.values, **c.row})

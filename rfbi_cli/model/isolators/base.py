@@ -45,6 +45,21 @@ LINEARISATIONS: tuple[str, ...] = ("stick", "slide+", "slide-", "free")
 SLIPS = (SLIP_POS, SLIP_NEG)
 #: The phase names of a history's ``phase_<isolator>`` columns.
 PHASE_NAMES: dict[int, str] = {STICK: "stick", SLIP_POS: "slip+", SLIP_NEG: "slip-", FREE: "free"}
+#: The phase each linearisation puts a switching isolator in (a type may map one elsewhere).
+LINEARISED_PHASES: dict[str, int] = {"stick": STICK, "slide+": SLIP_POS, "slide-": SLIP_NEG, "free": FREE}
+
+
+def linearised(linearisation: str) -> int:
+    """The phase of ``linearisation`` (:data:`LINEARISED_PHASES`), checked against :data:`LINEARISATIONS`.
+
+    Examples
+    --------
+    >>> linearised("slide-") == SLIP_NEG
+    True
+    """
+    if linearisation not in LINEARISATIONS:
+        raise ValueError(f"expected one of {', '.join(LINEARISATIONS)}, got {linearisation!r}")
+    return LINEARISED_PHASES[linearisation]
 
 #: ``needed(phase) -> (F, N)``: the force the isolator's constraint needs and its normal
 #: force, with the isolator put in ``phase`` and every other isolator kept as it is.

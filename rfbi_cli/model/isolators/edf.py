@@ -54,10 +54,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ...units import G
-from .base import FREE, LINEARISATIONS, SLIP_NEG, SLIP_POS, SLIPS, STICK, NeededForce
+from .base import FREE, PHASE_NAMES, SLIP_NEG, SLIP_POS, SLIPS, STICK, NeededForce, linearised
 from .pure_friction import centring_stiffness
-from .rfbi import MARGIN, slip_direction
+from .rfbi import MARGIN, add_friction_terms, near_limit, slip_direction
 
 
 @dataclass(frozen=True)
@@ -83,7 +82,7 @@ class EDF:
     """
 
     type_name: ClassVar[str] = "edf"
-    phase_names: ClassVar[dict[int, str]] = {STICK: "stick", SLIP_POS: "slip+", SLIP_NEG: "slip-", FREE: "free"}
+    phase_names: ClassVar[dict[int, str]] = PHASE_NAMES
     parameters: ClassVar[tuple[str, ...]] = ("period", "damping", "mu")
     series_plate: ClassVar[bool] = True
 
@@ -120,9 +119,7 @@ class EDF:
     def linearised_phase(self, linearisation: str = "slide+") -> int:
         """``stick``: the plate held (the elastomer, an LRB); ``slide+-``: sliding that way;
         ``free``: sliding without friction."""
-        if linearisation not in LINEARISATIONS:
-            raise ValueError(f"expected one of {', '.join(LINEARISATIONS)}, got {linearisation!r}")
-        return {"stick": STICK, "slide+": SLIP_POS, "slide-": SLIP_NEG, "free": FREE}[linearisation]
+        return linearised(linearisation)
 
     def sticks(self, phase: int) -> bool:
         """Never: the bearing's DOF moves in every phase."""
@@ -156,9 +153,7 @@ class EDF:
         if phase in SLIPS:
             ms = self.mu * phase
             for r, sign in ((row, 1.0), (w, -1.0)):
-                M[r, :] += sign * ms * normal
-                Bu[r, 1] -= sign * ms * self.carried_mass
-                Bu[r, 2] -= sign * ms * self.carried_mass * G
+                add_friction_terms(M, Bu, r, sign * ms, normal, self.carried_mass)
 
     # ------------------------------------------------------------------ switching
     def switching_functions(self, phase: int) -> tuple[str, ...]:
@@ -202,7 +197,7 @@ class EDF:
         return slip_direction(force_needed) if abs(force_needed) > limit * (1.0 + MARGIN) else STICK
 
     def marginal(self, force_needed: float, normal: float) -> bool:
-        return normal > 0 and abs(abs(force_needed) - self.mu * normal) <= MARGIN * self.mu * normal
+        return normal > 0 and near_limit(force_needed, self.mu * normal)
 
     # ------------------------------------------------------------------ energy
     def dissipated_power(self, phase: int, velocity: np.ndarray, normal: np.ndarray) -> np.ndarray | None:

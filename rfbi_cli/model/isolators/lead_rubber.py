@@ -30,9 +30,9 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ...units import G
-from .base import LINEARISATIONS, SLIP_NEG, SLIP_POS, SLIPS, STICK, NeededForce
+from .base import FREE, SLIP_NEG, SLIP_POS, SLIPS, STICK, NeededForce, linearised
 from .pure_friction import centring_stiffness
-from .rfbi import MARGIN
+from .rfbi import MARGIN, near_limit
 
 #: Defaults of the parameters a config leaves out: post-yield stiffness ratio alpha, F_y / (M g).
 DEFAULT_POST_YIELD_RATIO, DEFAULT_YIELD_RATIO = 0.1, 0.05
@@ -117,11 +117,10 @@ class LeadRubber:
     def linearised_phase(self, linearisation: str = "slide+") -> int:
         """``stick``: elastic (k_0); ``slide+``/``slide-``: yielding (alpha k_0, the slider's
         constant force a load); ``free``: the slider removed, the same matrices as yielding."""
-        if linearisation not in LINEARISATIONS:
-            raise ValueError(f"expected one of {', '.join(LINEARISATIONS)}, got {linearisation!r}")
+        phase = linearised(linearisation)
         if not self.switching:
             return SLIP_POS
-        return {"stick": STICK, "slide+": SLIP_POS, "slide-": SLIP_NEG, "free": SLIP_POS}[linearisation]
+        return SLIP_POS if phase == FREE else phase
 
     def sticks(self, phase: int) -> bool:
         """Never: the bearing's DOF moves in every phase."""
@@ -189,8 +188,7 @@ class LeadRubber:
         return STICK if velocity == 0.0 or velocity * phase < 0.0 else phase
 
     def marginal(self, force_needed: float, normal: float) -> bool:
-        Q = self.strength()[1]
-        return abs(abs(force_needed) - Q) <= MARGIN * Q
+        return near_limit(force_needed, self.strength()[1])
 
     # ------------------------------------------------------------------ energy
     def dissipated_power(self, phase: int, velocity: np.ndarray, normal: np.ndarray) -> np.ndarray | None:

@@ -27,7 +27,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ...units import G
-from .base import FREE, LINEARISATIONS, PHASE_NAMES, SLIP_NEG, SLIP_POS, SLIPS, STICK, NeededForce
+from .base import FREE, PHASE_NAMES, SLIP_NEG, SLIP_POS, SLIPS, STICK, NeededForce, linearised
 
 #: Relative margin of ``|F| = mu N`` inside which a phase changed at an instant is kept.
 MARGIN = 1e-7
@@ -95,11 +95,8 @@ class RFBI:
     def linearised_phase(self, linearisation: str = "slide+") -> int:
         """The phase of ``linearisation``: ``slide+`` (the paper's: sliding with sgn = +1),
         ``slide-``, ``stick`` (held) or ``free`` (no friction); free whatever it is if mu = 0."""
-        if linearisation not in LINEARISATIONS:
-            raise ValueError(f"expected one of {', '.join(LINEARISATIONS)}, got {linearisation!r}")
-        if self.frictionless:
-            return FREE
-        return {"stick": STICK, "slide+": SLIP_POS, "slide-": SLIP_NEG, "free": FREE}[linearisation]
+        phase = linearised(linearisation)
+        return FREE if self.frictionless else phase
 
     def sticks(self, phase: int) -> bool:
         return phase == STICK
@@ -132,10 +129,7 @@ class RFBI:
         the mass row, ``-mu sgn m`` the ``y_g''`` input and ``-mu sgn m g`` the constant one."""
         if not self.rubbing(phase):
             return
-        ms = self.mu * phase
-        M[row, :] += ms * normal
-        Bu[row, 1] -= ms * self.carried_mass
-        Bu[row, 2] -= ms * self.carried_mass * G
+        add_friction_terms(M, Bu, row, self.mu * phase, normal, self.carried_mass)
 
     # ------------------------------------------------------------------ switching
     def switching_functions(self, phase: int) -> tuple[str, ...]:
@@ -184,7 +178,7 @@ class RFBI:
 
     def marginal(self, force_needed: float, normal: float) -> bool:
         """``|F|`` within :data:`MARGIN` of ``mu N`` (and N > 0)."""
-        return abs(abs(force_needed) - self.mu * normal) <= MARGIN * abs(self.mu * normal) and normal > 0
+        return near_limit(force_needed, self.mu * normal) and normal > 0
 
     # ------------------------------------------------------------------ energy
     def dissipated_power(self, phase: int, velocity: np.ndarray, normal: np.ndarray) -> np.ndarray | None:
@@ -192,6 +186,27 @@ class RFBI:
         if not self.rubbing(phase):
             return None
         return velocity * self.mu * phase * normal
+
+
+def add_friction_terms(M: np.ndarray, Bu: np.ndarray, row: int, ms: float, normal: np.ndarray, mass: float) -> None:
+    """Sliding friction ``ms N`` (``ms = mu sgn``) with ``N = m (g + y_g'') + n . z''`` in a
+    phase's ``row``: ``ms n`` joins the mass row, ``-ms m`` the ``y_g''`` input and ``-ms m g``
+    the constant one."""
+    M[row, :] += ms * normal
+    Bu[row, 1] -= ms * mass
+    Bu[row, 2] -= ms * mass * G
+
+
+def near_limit(force_needed: float, limit: float) -> bool:
+    """``|F|`` within :data:`MARGIN` of a limit (``mu N``, a yield force): an instant where the
+    phase a law gives may be kept (the marginal rule).
+
+    Examples
+    --------
+    >>> near_limit(100.0 * (1 + 1e-8), 100.0), near_limit(100.0 * (1 + 1e-6), 100.0)
+    (True, False)
+    """
+    return abs(abs(force_needed) - limit) <= MARGIN * abs(limit)
 
 
 def stick_holds(force_needed: float, mu: float, normal: float) -> bool:
