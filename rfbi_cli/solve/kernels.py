@@ -122,6 +122,12 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
     eta_hi = np.empty(m, dtype=np.complex128)
     c0 = np.empty(m, dtype=np.complex128)
     c1 = np.empty(m, dtype=np.complex128)
+    CTr = np.empty((m, n_out))  # the output maps transposed: modes by outputs
+    CTi = np.empty((m, n_out))
+    for o in range(n_out):
+        for i in range(m):
+            CTr[i, o] = Cmr[o, i]
+            CTi[i, o] = Cmi[o, i]
     So = np.empty(n_sw)
     for r in range(n_sw):
         So[r] = _dot_off(Ssel, r, off)
@@ -186,11 +192,17 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                     ji[i] = (Er[j, i] * ei[i] + Ei[j, i] * er[i] + P1r[j, i] * b0i[i] + P1i[j, i] * b0r[i]
                              + P2r[j, i] * b1i[i] + P2i[j, i] * b1r[i])
             ux, uy = u0x + sx * tau, u0y + sy * tau
+            # y = Re(C eta) + off + Du u, mode by mode across all outputs at once: each output
+            # sums its terms in the order of the modes, as a dot product per output would, so
+            # the loop over the outputs vectorises without reassociation (bit for bit the same)
             for o in range(n_out):
-                acc = 0.0
-                for i in range(m):
-                    acc += Cmr[o, i] * jr[i] - Cmi[o, i] * ji[i]
-                y[o] = acc + off[o] + Du[o, 0] * ux + Du[o, 1] * uy + Du[o, 2]
+                y[o] = 0.0
+            for i in range(m):
+                a, b = jr[i], ji[i]
+                for o in range(n_out):
+                    y[o] += CTr[i, o] * a - CTi[i, o] * b
+            for o in range(n_out):
+                y[o] = y[o] + off[o] + Du[o, 0] * ux + Du[o, 1] * uy + Du[o, 2]
             # beyond a journal's limit, or not finite: diverged, this sample kept out of the peaks
             beyond = False
             for q in range(lim_idx.shape[0]):
