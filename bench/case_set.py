@@ -16,7 +16,7 @@ FULL = "rotor-rfbi-structure-rfbi"
 #: The peaks compared against the converged reference (channel names of SolveResult.peaks).
 PEAKS = ["disk_acc", "machine_floor_acc", "slip_machine", "slip_building", "journal_0"]
 #: The converged reference: the default integrator on a 4x finer sub-grid, tighter tolerance.
-REFERENCE = {"substeps": 40, "tolerance": 1e-11}
+REFERENCE = {"substeps": 40, "check_points": 40, "tolerance": 1e-11}
 #: Relative errors are taken only where the reference peak exceeds this (a slip of a locked isolator is 0).
 ZERO = 1e-12
 

@@ -1,8 +1,9 @@
 """Section ``exact_accuracy``: the whole friction study against a converged reference.
 
 The reference is the same bounded solver with a much tighter tolerance (``solver.tolerance``
-1e-12 instead of 1e-9) on a 16x finer sub-grid (``solver.substeps`` 160, where the sampled
-solver before the bounds had converged: 160 and 640 agreed to 1e-6): its event location and
+1e-12 instead of 1e-9) on an 80x finer sub-grid (``solver.check_points`` 160 against the
+default 2, and ``solver.substeps`` 160, where the sampled solver before the bounds had
+converged: 160 and 640 agreed to 1e-6): its event location and
 peak search are guaranteed between samples, so the sub-grid only decides where the bounds
 are checked, and the tolerance how far the searches go. Reported: the
 worst relative error of every guaranteed peak column (slips: absolute, in metres), the
@@ -25,7 +26,7 @@ ABSOLUTE = ("peak_slip_machine_m", "peak_slip_building_m")
 COUNTS = ("events", "transitions_machine", "transitions_building")
 #: The targets of issue 12.
 REL_TARGET, ABS_TARGET = 5e-4, 1e-6
-REFERENCE_SET = {"solver.substeps": 160, "solver.tolerance": 1e-12}
+REFERENCE_SET = {"solver.substeps": 160, "solver.check_points": 160, "solver.tolerance": 1e-12}
 
 
 def compare(test, ref) -> dict[str, Any]:
@@ -87,7 +88,7 @@ def section_exact_accuracy(ctx: Context, keep: Path | None = None, only: tuple[s
             sweep_study(study, tmp / name, jobs=2, progress=False, force=True)
             walls[name] = time.perf_counter() - t0
         out = compare(ResultStore(tmp / "default").read(), ResultStore(tmp / "reference").read())
-        out.update({"what": "studies/friction.yaml (20 s) against the bounded solver at substeps 160, tolerance 1e-12",
+        out.update({"what": "studies/friction.yaml (20 s) against the bounded solver at 160 check points per interval, tolerance 1e-12",
                     "reference": REFERENCE_SET, "targets": {"rel": REL_TARGET, "slip_abs_m": ABS_TARGET},
                     "wall_s": walls})
         return out

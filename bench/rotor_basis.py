@@ -4,7 +4,7 @@ Two parts:
 
 - **convergence**: the friction study's runs (studies/friction.yaml; ``fixed`` once per T_s)
   for k in :data:`MODES` and ``full``, every peak of the row compared with the full model's.
-  Both at a converged sampling (``solver.substeps`` :data:`SUBSTEPS`, where 160 and 640
+  Both at a converged sampling (``solver.substeps`` and ``solver.check_points`` :data:`SUBSTEPS`, where 160 and 640
   agree to 1e-6), so that what is measured is the reduction, not where samples fall on
   the rotor's ringing. On 2 shared cores the runs are shortened to :data:`DURATION` s of
   El Centro, and ``--quick`` takes every other T_s (a subset: say so when quoting it).
@@ -91,6 +91,7 @@ def convergence(quick: bool) -> dict[str, Any]:
         cfg = cfg0.model_copy(deep=True)
         cfg.excitation.duration = DURATION
         cfg.solver.substeps = SUBSTEPS
+        cfg.solver.check_points = SUBSTEPS
         if exc is None:
             exc = make_excitation(cfg, ROOT / "studies")
         parts = build_parts(cfg)

@@ -77,6 +77,7 @@ solver:
   dt: null                     # [s]; null = the method's default
   tolerance: 1.0e-9            # [-]
   output_dt: 0.005             # [s], step of written time histories
-  substeps: 10                 # exact method: checks per input interval (1 ms for El Centro's 10 ms)
+  substeps: 10                 # exact method: history points per input interval (1 ms for El Centro's 10 ms)
+  check_points: 2              # exact method: where the bounds are checked first (cost only)
   divergence_ratio: 100.0      # [-] journal displacement, in clearances, that ends a run as diverged
   rotor_modes: 24              # rotor basis: k lowest modes + static correction + rigid translations, or full (docs/model.md 8.1)

@@ -14,7 +14,10 @@ same events) when the event was located in the compiled kernel; and in the last 
 (at most 4.1e-10 relative, the residual machine slip; every event, status and the printout
 unchanged) when the whole event path moved into compiled code (issue 12) and the sampling
 kernel lost its fastmath flags, with which a process that compiled the kernels rounded
-differently from one that loaded them from numba's cache. Every value must
+differently from one that loaded them from numba's cache; and once more (revision 5) when
+the bounds came to be checked first at 2 points per input interval instead of 10 (peaks
+within 8e-10, the same events and steps) and the least normal forces came to be searched
+between samples (the machine's up to 1.8e-4 lower). Every value must
 come back bit-identical: the table's
 columns, their order and dtypes, every float to the last bit, and the text ``rfbi run``
 prints. Only wall times (and the package version) may differ.
@@ -78,7 +81,8 @@ def _numbers_digest() -> str:
 
 #: The golden numbers of each model revision (rfbi_cli.study.ids.MODEL_REVISION).
 GOLDEN_NUMBERS = {2: "837965da1de8d8d3502748853ea75e453a1dc4618bf03e4fb7be89c4726d13ad", 3: "e0e588f71ac024c8b02a895e29adc75446391a26fa7fc03a3a02f324e81a8871",
-                  4: "35a0fa0f07461f8648808e546c0eb5ab44921db6a7281a68676ca06fdd1a8ada"}
+                  4: "35a0fa0f07461f8648808e546c0eb5ab44921db6a7281a68676ca06fdd1a8ada",
+                  5: "36c8d5ca5cf8f8663118f3931e6880f3b632c6f2259b571c1b1871f0e2bbda2a"}
 
 
 def test_the_golden_numbers_belong_to_the_model_revision():

@@ -31,7 +31,7 @@ from .excitation import make_excitation
 
 def solver_options(cfg: Config, history: bool = False) -> SolverOptions:
     s = cfg.solver
-    return SolverOptions(dt=s.dt, tolerance=s.tolerance, substeps=s.substeps,
+    return SolverOptions(dt=s.dt, tolerance=s.tolerance, substeps=s.substeps, check_points=s.check_points,
                          divergence_ratio=s.divergence_ratio, history=history)
 
 

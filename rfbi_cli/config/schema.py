@@ -228,7 +228,8 @@ class Solver(Strict):
     dt: float | None = _f(None, "s", "step (default: the method's own)", ge=1e-7, le=1.0)
     tolerance: float = _f(1e-9, "-", "relative tolerance of event location and peak search", ge=1e-15, le=0.1)
     output_dt: float = _f(0.005, "s", "step of written time histories", ge=1e-6, le=10.0)
-    substeps: int = _f(10, "-", "exact method: points per input interval where the bounds are checked first (cost and history points; events and peaks are bounded between them)", ge=1, le=10000)
+    substeps: int = _f(10, "-", "exact method: history points per input interval (output only; where a run with histories or the energy account checks its bounds first)", ge=1, le=10000)
+    check_points: int = _f(2, "-", "exact method: points per input interval where a run without histories checks its bounds first (cost only: events and peaks are bounded between them)", ge=1, le=10000)
     divergence_ratio: float = _f(100.0, "-", "a journal farther than this many bearing clearances from its centre ends the run as diverged", ge=1.0, le=1e6)
     rotor_modes: Union[int, Literal["full"]] = _f(
         24, "-", "rotor coordinates in time integration: k (1 to 10000), the rotor's k lowest undamped modes relative "

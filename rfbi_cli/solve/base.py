@@ -43,14 +43,18 @@ class SolverOptions:
     """Options shared by the integrators (``solver.*`` in the config).
 
     ``dt`` is the method's step (None: its default), ``tolerance`` the relative tolerance
-    of event times and peak refinement, ``substeps`` the points per input interval at
-    which the exact method checks switching functions and peaks, ``divergence_ratio`` the
+    of event times and peak refinement, ``substeps`` the exact method's history points per
+    input interval (where its numpy path, the one that records histories and the energy
+    account, checks switching functions and peaks), ``check_points`` the points per input
+    interval where its compiled path checks them (neither moves an event or a peak beyond
+    the tolerance: both are bounded between the points), ``divergence_ratio`` the
     journal displacement (in bearing clearances) beyond which a run is declared diverged.
     """
 
     dt: float | None = None
     tolerance: float = 1e-9
     substeps: int = 10
+    check_points: int = 2
     divergence_ratio: float = 100.0
     history: bool = False
     energy: bool = False

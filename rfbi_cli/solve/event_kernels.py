@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .kernels import advance, take_point
+from .kernels import advance, quantity_best, take_point
 
 #: Return codes: those of :func:`.kernels.advance`, then the event loop's own.
 DONE, EVENT, IRREGULAR, DIVERGED = 0, 1, 2, 3
@@ -305,7 +305,6 @@ def march(k1, t, ax, ay, h, mf, mc, mi, mlo, msh, has_modal, ff, fi, flo, fsh, h
     reduced modal state ``eta_buf``, ``floor_buf``, the full coordinates ``z`` at its entry,
     the outputs' offset ``off``, the last outputs ``last_y``); the candidates are stored
     (``st_*``, with their phase and entry, the entries' offsets in ``ent_off``)."""
-    n_ch = qrows.shape[0]
     n_out = off.shape[0]
     cap_sc = sc_u.shape[0]
     forces = (ff, fi, flo, fsh)
@@ -410,7 +409,7 @@ def march(k1, t, ax, ay, h, mf, mc, mi, mlo, msh, has_modal, ff, fi, flo, fsh, h
             if code == EVENT and sc_k[c] == kr and sc_ts[c] == stop[0]:
                 hi = min(hi, stop[5])
             q = sc_q[c]
-            best = peak[qrows[q]] if q < n_ch else jpeak[q - n_ch]
+            best = quantity_best(q, qrows, jpeak.shape[0], peak, jpeak, min_normal)
             if sc_u[c] <= best:
                 continue
             st_q[ns], st_k[ns], st_ts[ns], st_lo[ns], st_hi[ns], st_u[ns] = q, sc_k[c], sc_ts[c], sc_lo[c], hi, sc_u[c]

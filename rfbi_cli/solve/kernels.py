@@ -141,7 +141,7 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
             return IRREGULAR, k
         if ncand[0] + n_sub * (n_ch + n_j) > cap:
             ncand[0] = _compact(cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, ncand[0], peak,
-                                jpeak, qrows)
+                                jpeak, qrows, min_normal)
             if ncand[0] + n_sub * (n_ch + n_j) > cap:
                 _store(eta, er, ei)
                 return DONE, k
@@ -272,7 +272,8 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                 uh = np.array([u0x + sx * best_hi, u0y + sy * best_hi, 1.0])
                 for o in range(n_out):
                     y[o] = _row_split(eta_hi, Cmr[o], Cmi[o], Du[o], off[o], uh)
-                _candidates(k, ts, ta, best_hi, yp, y, w, wsum, qrows, jx, jy, absB, maxB, peak, jpeak, er, ei,
+                _candidates(k, ts, ta, best_hi, yp, y, w, wsum, qrows, jx, jy, normal_idx, absB, maxB, peak, jpeak,
+                            min_normal, er, ei,
                             cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, ncand)
                 _store(eta, er, ei)
                 return EVENT, k
@@ -288,12 +289,12 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                     if rr > jpeak[q]:
                         jpeak[q] = rr
                         jtime[q] = tt
-            # reported quantities: a candidate where the bound could beat the peak
-            _candidates(k, ts, ta, tau, yp, y, w, wsum, qrows, jx, jy, absB, maxB, peak, jpeak, er, ei,
-                        cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, ncand)
             for q in range(normal_idx.shape[0]):
                 if y[normal_idx[q]] < min_normal[q]:
                     min_normal[q] = y[normal_idx[q]]
+            # reported quantities: a candidate where the bound could beat the peak (or the minimum)
+            _candidates(k, ts, ta, tau, yp, y, w, wsum, qrows, jx, jy, normal_idx, absB, maxB, peak, jpeak, min_normal,
+                        er, ei, cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, ncand)
             for o in range(n_out):
                 yp[o] = y[o]
             for r in range(n_sw):
@@ -327,22 +328,43 @@ def _weights(sr, si, fac, lam_r, lam_i, b0r, b0i, b1r, b1i, ta, w):  # pragma: n
         cr = l2r * pr - l2i * pim + lr * br - li * bi + b1r[i]
         ci = l2r * pim + l2i * pr + lr * bi + li * br + b1i[i]
         w[i] = fac[i] * np.sqrt(cr * cr + ci * ci)
+    for i in range(w.shape[0]):  # apart, so that the loop above vectorises (the same sum, in order)
         wsum += w[i]
     return wsum
 
 
 @njit(cache=True, nogil=True)
-def _candidates(k, ts, ta, tb, yp, y, w, wsum, qrows, jx, jy, absB, maxB, peak, jpeak, er, ei,
+def _candidates(k, ts, ta, tb, yp, y, w, wsum, qrows, jx, jy, normal_idx, absB, maxB, peak, jpeak, min_normal, er, ei,
                 cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, ncand):  # pragma: no cover - compiled
     """Record the sub-interval ``[ta, tb]`` of the segment of interval ``k`` starting at ``ts``
     (outputs ``yp`` and ``y`` at its ends, the modes' weights ``w`` summing to ``wsum``, the
     segment's start state ``er``, ``ei``) as a candidate of every reported quantity whose
-    bound could beat its peak: first against the cheap ``max |C| sum w``, then exactly."""
+    bound could beat its peak: first against the cheap ``max |C| sum w``, then exactly.
+
+    The quantities: the refined channels (``qrows``: their ``|y|``), the journals (``jx``,
+    ``jy``: their lengths), then the normal forces (``normal_idx``: ``-N``, whose peak is
+    minus the least normal force ``min_normal``); ``absB`` holds their rows in the order
+    channels, journal x, journal y, normal forces."""
     n_ch = qrows.shape[0]
     n_j = jx.shape[0]
+    n_n = normal_idx.shape[0]
     m = w.shape[0]
-    for q in range(n_ch + n_j):
-        if q < n_ch:
+    for q in range(n_ch + n_j + n_n):
+        if q >= n_ch + n_j:  # a normal force: how far below its least value it could reach
+            qq = q - n_ch - n_j
+            o = normal_idx[qq]
+            r = n_ch + 2 * n_j + qq
+            top = max(-yp[o], -y[o])
+            best = -min_normal[qq]
+            if top + maxB[r] * wsum <= best:
+                continue
+            bnd = 0.0
+            for i in range(m):
+                bnd += absB[r, i] * w[i]
+            ub = top + bnd
+            if ub <= best:
+                continue
+        elif q < n_ch:
             o = qrows[q]
             top = max(abs(yp[o]), abs(y[o]))
             if top + maxB[q] * wsum <= peak[o]:
@@ -420,13 +442,26 @@ def _dot_off(Ssel, r, off):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _compact(cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, n, peak, jpeak, qrows):  # pragma: no cover
-    """Drop the candidates that can no longer beat their quantity's peak; the new count."""
+def quantity_best(q, qrows, n_j, peak, jpeak, min_normal):  # pragma: no cover - compiled
+    """The value a candidate of quantity ``q`` must beat (:func:`_candidates`' order): a
+    channel's peak, a journal's, or minus an isolator's least normal force."""
     n_ch = qrows.shape[0]
+    if q < n_ch:
+        return peak[qrows[q]]
+    if q < n_ch + n_j:
+        return jpeak[q - n_ch]
+    return -min_normal[q - n_ch - n_j]
+
+
+@njit(cache=True, nogil=True)
+def _compact(cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, n, peak, jpeak, qrows,
+             min_normal):  # pragma: no cover
+    """Drop the candidates that can no longer beat their quantity's peak; the new count."""
+    n_j = jpeak.shape[0]
     kept = 0
     for c in range(n):
         q = cand_q[c]
-        p = peak[qrows[q]] if q < n_ch else jpeak[q - n_ch]
+        p = quantity_best(q, qrows, n_j, peak, jpeak, min_normal)
         if cand_u[c] <= p:
             continue
         cand_q[kept], cand_k[kept], cand_ts[kept] = cand_q[c], cand_k[c], cand_ts[c]
@@ -791,8 +826,11 @@ def first_negative(a, b, ga, gb, lam, e0, c0, c1, sm, su, so, abss, u0, slope, x
 
 
 @njit(cache=True, nogil=True)
-def _value(x, eta, Cr, du, off, u0, slope):  # pragma: no cover - compiled
-    """sqrt(sum_r y_r(x)^2) of the rows ``Cr`` (one row: |y|) from the modal state at ``x``."""
+def _value(x, eta, Cr, du, off, u0, slope, signed):  # pragma: no cover - compiled
+    """sqrt(sum_r y_r(x)^2) of the rows ``Cr`` (one row: |y|) from the modal state at ``x``;
+    ``signed``: the one row's value itself."""
+    if signed:
+        return _row(x, eta, Cr[0], du[0], off[0], u0, slope)
     acc2 = 0.0
     for r in range(Cr.shape[0]):
         v = _row(x, eta, Cr[r], du[r], off[r], u0, slope)
@@ -801,13 +839,16 @@ def _value(x, eta, Cr, du, off, u0, slope):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def peak_search(lo, hi, lam, e0, c0, c1, Cr, du, off, u0, slope, best, t_best, rtol, atol):  # pragma: no cover
+def peak_search(lo, hi, lam, e0, c0, c1, Cr, du, off, u0, slope, best, t_best, rtol, atol,
+                signed=False):  # pragma: no cover
     """The largest value of a reported quantity in ``[lo, hi]`` of a segment, rigorously.
 
     Depth-first bisection: a piece is dropped once the larger of its end values plus its
     interpolation bound (for a journal, the length of the x and y bounds) cannot beat the
     best value found by more than ``rtol`` of it (plus ``atol``). Returns the best value
-    and its segment time (``t_best`` unchanged if nothing beat ``best``).
+    and its segment time (``t_best`` unchanged if nothing beat ``best``). ``signed``: the
+    largest value of the one row ``Cr`` itself, not of its magnitude (the least normal force
+    is the largest of ``-N``), dropped against ``best + rtol |best|``.
     """
     m = lam.shape[0]
     d2 = np.empty(m)
@@ -820,9 +861,9 @@ def peak_search(lo, hi, lam, e0, c0, c1, Cr, du, off, u0, slope, best, t_best, r
     st_vb = np.empty(depth)
     st_eta = np.empty((depth, m), dtype=np.complex128)
     _state_at(hi, lam, e0, c0, c1, eta)
-    vb = _value(hi, eta, Cr, du, off, u0, slope)
+    vb = _value(hi, eta, Cr, du, off, u0, slope, signed)
     _state_at(lo, lam, e0, c0, c1, eta)
-    va = _value(lo, eta, Cr, du, off, u0, slope)
+    va = _value(lo, eta, Cr, du, off, u0, slope, signed)
     if va > best:
         best, t_best = va, lo
     if vb > best:
@@ -844,13 +885,13 @@ def peak_search(lo, hi, lam, e0, c0, c1, Cr, du, off, u0, slope, best, t_best, r
             for i in range(m):
                 bnd += absC[r, i] * d2[i]
             b2 += bnd * bnd
-        if max(fa, fb) + np.sqrt(b2) <= best * (1.0 + rtol) + atol:
+        if max(fa, fb) + np.sqrt(b2) <= (best + rtol * abs(best) if signed else best * (1.0 + rtol)) + atol:
             continue
         mid = pa + 0.5 * d
         if not (pa < mid < pb) or n + 2 > depth:
             continue
         _state_at(mid, lam, e0, c0, c1, eta)
-        vm = _value(mid, eta, Cr, du, off, u0, slope)
+        vm = _value(mid, eta, Cr, du, off, u0, slope, signed)
         if vm > best:
             best, t_best = vm, mid
         for i in range(m):

@@ -22,9 +22,12 @@ from ..model.system import CONFIGURATIONS, ISOLATOR_NAMES
 #: compiled kernel (peaks within 1e-10 of revision 2, the same events); 4: the whole event path
 #: in compiled code, the sampling kernel without fastmath flags and the EDF's series law at
 #: mu N(t) (RFBI peaks within 1e-8 of revision 3, the same events; EDF rows where the plate
-#: slides change). ``tests/test_golden.py``
+#: slides change); 5: the bounds checked first at 2 points per input interval
+#: (``solver.check_points``, ``solver.substeps`` now the history's alone) and the least normal
+#: forces searched between samples like the peaks (peaks within 1e-9 of revision 4, the same
+#: events; the least normal forces up to 6e-4 lower). ``tests/test_golden.py``
 #: pins the golden table's numbers to this revision: new numbers need a new revision.
-MODEL_REVISION = 4
+MODEL_REVISION = 5
 
 
 def case_id(case: dict[str, Any]) -> str:

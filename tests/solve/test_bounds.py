@@ -165,13 +165,13 @@ def test_peak_search_finds_the_crest_between_samples():
 
 def test_default_case_finds_every_event_of_the_fine_grid():
     """rotor-rfbi-structure at the defaults: 199 events, as the 16x finer sub-grid and Newmark
-    found (the 1 ms sampling found 197), and its peaks within 0.05% of that fine grid, at the
-    default sub-grid and at a 5x coarser one."""
+    found (the 1 ms sampling found 197), and its peaks within 0.05% of that fine grid, at 10
+    check points per input interval and at the default 2."""
     # the sampling code path before issue 12 at substeps 160 (160 and 640 agree to 1e-6)
     fine = {"disk_acc": 3.734583314437892, "machine_floor_acc": 6.622493982806469,
             "journal_0": 1.7169409506238494e-05, "slip_machine": 0.04772566311117801,
             "drift_1": 0.0028469711803113663}
-    runs = [solve([], "rotor-rfbi-structure", substeps=n) for n in (10, 2)]
+    runs = [solve([], "rotor-rfbi-structure", check_points=n) for n in (10, 2)]
     for r in runs:
         assert r.status == "ok" and r.events == 199
         for name, v in fine.items():
@@ -180,8 +180,10 @@ def test_default_case_finds_every_event_of_the_fine_grid():
         assert runs[1].peaks[name][0] == pytest.approx(runs[0].peaks[name][0], rel=1e-8), name
 
 
-def check_sampling_independent(sets, configuration, substeps):
-    runs = [solve(sets, configuration, substeps=n) for n in substeps]
+def check_sampling_independent(sets, configuration, points):
+    """Runs at each number of ``check_points`` per input interval: the same events,
+    transitions and guaranteed peaks."""
+    runs = [solve(sets, configuration, check_points=n) for n in points]
     ref = runs[-1]
     for r in runs[:-1]:
         assert r.status == ref.status == "ok"
@@ -191,6 +193,25 @@ def check_sampling_independent(sets, configuration, substeps):
             assert r.peaks[name][0] == pytest.approx(ref.peaks[name][0], rel=1e-7), name
         for name in SLIPS:
             assert abs(r.peaks[name][0] - ref.peaks[name][0]) <= 1e-9, name
+        assert r.min_normal == pytest.approx(ref.min_normal, rel=1e-8)
+
+
+def test_the_least_normal_force_is_bounded_between_samples():
+    """The least normal force of each isolator is searched between samples like a peak: at
+    one check point per input interval (10 ms) it is at or below every value of a dense
+    exact history (200 points per interval, the numpy path's own samples), and within the
+    tolerance of its least. Sampled only, as before, the machine's in rotor-rfbi-structure
+    (its least between two of the coarse samples) stayed 5.8e-4 above it."""
+    sets = ["excitation.duration=3"]
+    for configuration in ("rotor-rfbi-structure", "rotor-rfbi-structure-rfbi"):
+        coarse = solve(sets, configuration, check_points=1)
+        dense = solve(sets, configuration, substeps=200, history=True)
+        assert coarse.events == dense.events > 5
+        for name, n_min in coarse.min_normal.items():
+            sampled = float(np.min(dense.history[f"normal_{name}"]))
+            assert n_min <= sampled * (1 + 1e-9), (configuration, name)
+            assert n_min >= sampled * (1 - 1e-6), (configuration, name)
+            assert dense.min_normal[name] == pytest.approx(n_min, rel=1e-9), (configuration, name)
 
 
 def test_worst_friction_run_does_not_depend_on_the_sampling_step():
@@ -225,10 +246,10 @@ def test_a_slip_starting_at_the_friction_limit_does_not_chatter():
 
 
 def test_of_two_overlapping_brackets_the_earlier_root_is_the_event():
-    """T_s 0.4 s, mu 0.1, both isolators: in one 2.5 ms sub-interval (substeps 4) the
+    """T_s 0.4 s, mu 0.1, both isolators: in one 2.5 ms sub-interval (4 check points) the
     building's stick limit is crossed at 1.80911 s and the machine's at 1.80930 s. Their
     brackets overlap; choosing the narrower one took the machine's event first and lost the
-    building's (148 events against 149 at substeps 40). The earlier root decides."""
+    building's (148 events against 149 at 40). The earlier root decides."""
     sets = ["solver.rotor_modes=full", "building.period=0.4", "isolators.machine.mu=0.1",
             "isolators.building.mu=0.1", "excitation.duration=2.2"]
     check_sampling_independent(sets, "rotor-rfbi-structure-rfbi", (4, 40))

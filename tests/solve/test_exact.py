@@ -200,7 +200,7 @@ def test_halving_the_substep_and_tolerance_changes_no_peak(elcentro5):
     cfg = load_config(sets=["isolators.machine.mu=0.05", "isolators.building.mu=0.05"])
     conf = "rotor-rfbi-structure-rfbi"
     base, _ = peaks_of(cfg, conf, elcentro5)
-    fine, _ = peaks_of(cfg, conf, elcentro5, substeps=20)
+    fine, _ = peaks_of(cfg, conf, elcentro5, check_points=20)
     tight, _ = peaks_of(cfg, conf, elcentro5, tolerance=1e-11)
     assert base.events > 30
     for name in ("disk_acc", "machine_floor_acc", "slip_machine", "slip_building", "journal_0", "drift_1"):

@@ -11,7 +11,9 @@ the modal coordinates ``eta = V^-1 x`` obey, for ``u(tau) = u0 + s tau``,
 exact at any ``tau`` at the cost of a few vector operations. Every output, and every
 switching function (a sliding isolator's velocity; a sticking one's ``+-F - mu N``; the
 normal forces), is linear in ``eta`` and ``u``. They are evaluated on a sub-grid of each
-input interval (``substeps`` points, or ``solver.dt``) and bounded between its points
+input interval (``check_points`` points; in a run that records a history or the energy
+account, at the history's ``substeps`` points or ``solver.dt``) and bounded between its
+points
 (:mod:`.bounds`): a sub-interval whose bound could reach zero is searched for its first
 sign change (bisection with the bound, then Brent's method on the closed form), the
 phase switches there (both one-sided limits of every output enter the peaks), and the
@@ -55,7 +57,8 @@ class Exact:
     Parameters
     ----------
     options : SolverOptions
-        ``substeps`` sub-grid points per input interval (or the spacing ``dt``),
+        ``check_points`` sub-grid points per input interval, ``substeps`` history points
+        per input interval (or the spacing ``dt``, the sub-grid of a run recording a history),
         ``tolerance`` for event times (relative to the interval), ``divergence_ratio``.
     """
 
@@ -67,9 +70,16 @@ class Exact:
 
     # ------------------------------------------------------------------ helpers
     def _substeps(self, h: float) -> int:
+        """History points per input interval of length ``h`` (``substeps``, or the spacing ``dt``)."""
         if self.options.dt is not None:
             return max(1, int(np.ceil(h / self.options.dt - 1e-9)))
         return self.options.substeps
+
+    def points_per_interval(self, h: float, recording: bool) -> int:
+        """Where a run checks its bounds first in an input interval of length ``h``: at the
+        history's points when it records a history or the energy account (``recording``),
+        else at ``check_points`` (only the cost depends on them)."""
+        return self._substeps(h) if recording else self.options.check_points
 
     def solve(self, system, excitation: Excitation) -> SolveResult:
         run = ExactRun(system, excitation, self)

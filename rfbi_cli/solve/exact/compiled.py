@@ -28,7 +28,7 @@ class CompiledMarch:
         h = float(t[k + 1] - t[k])
         if h <= 0:
             return IRREGULAR, k
-        n_sub = self.method._substeps(h)
+        n_sub = self.sample_points(h)
         factors = m.grid_red(h, n_sub)
         Sm, Su, absS, maxS, absB, maxB = self.bound_maps(self.key)
         mr = len(m.red)

@@ -96,7 +96,7 @@ class EventLoop:
         self.n_iso = len(run.isos)
         self.n_phase = 4 ** self.n_iso
         self.h = float(exc.t[1] - exc.t[0])
-        self.n_sub = run.method._substeps(self.h)
+        self.n_sub = run.sample_points(self.h)
         n_out, N = len(run.names), sys.n
         self.law = np.array([ek.COULOMB if iso.switching else ek.LINEAR for iso in run.isos], dtype=np.int64)
         self.mu = np.array([iso.law_parameters()[0] for iso in run.isos], dtype=float)

@@ -11,10 +11,10 @@ from .segment import Segment, State
 class PeakCapture:
     """The peak methods of :class:`~.run.ExactRun` (a mixin on its state).
 
-    The reported quantities are the refined channels (``refine`` on the output) and the
-    journal orbits; quantity ``q`` reads the output rows ``self.quantities[q]`` (one, or a
-    journal's x and y) and keeps its candidates in ``self.candidates[q]``: ``(upper bound,
-    segment, lo, hi)``.
+    The reported quantities are the refined channels (``refine`` on the output), the
+    journal orbits and the isolators' least normal forces (as the largest ``-N``); quantity
+    ``q`` reads the output rows ``self.quantities[q]`` (one, or a journal's x and y) and
+    keeps its candidates in ``self.candidates[q]``: ``(upper bound, segment, lo, hi)``.
     """
 
     def take(self, seg: Segment, tau: np.ndarray, Y: np.ndarray) -> None:
@@ -30,8 +30,17 @@ class PeakCapture:
             self.history.add(seg.t0 + tau, Y, seg.key)
 
     def quantity_peak(self, q: int) -> float:
-        n_ch = len(self._qrows)
-        return float(self.tracker.peak[self._qrows[q]] if q < n_ch else self.tracker.journal_peak[q - n_ch])
+        """The value quantity ``q``'s candidates must beat: its peak (minus the least normal force)."""
+        n_ch, n_j = len(self._qrows), len(self._jx)
+        if q < n_ch:
+            return float(self.tracker.peak[self._qrows[q]])
+        if q < n_ch + n_j:
+            return float(self.tracker.journal_peak[q - n_ch])
+        return -float(self.min_normal[self.iso_names[q - n_ch - n_j]])
+
+    def is_minimum(self, q: int) -> bool:
+        """Quantity ``q`` is an isolator's least normal force (a signed value, not a magnitude)."""
+        return q >= len(self._qrows) + len(self._jx)
 
     def bound_peaks(self, seg: Segment, tau_a: np.ndarray, tau: np.ndarray, Y: np.ndarray, W: np.ndarray,
                     y_start: np.ndarray, cut: float | None = None) -> None:
@@ -53,7 +62,9 @@ class PeakCapture:
         Bq = self.bound_maps(seg.key)[4] @ W
         n_ch, n_j = len(self._qrows), len(self._jx)
         for q, rows in enumerate(self.quantities):
-            if len(rows) == 1:
+            if self.is_minimum(q):
+                v, b = -Yall[rows[0]], Bq[q + n_j]
+            elif len(rows) == 1:
                 v, b = np.abs(Yall[rows[0]]), Bq[q]
             else:
                 qq = q - n_ch
@@ -102,21 +113,26 @@ class PeakCapture:
         from ..kernels import peak_search
 
         rtol = self.opts.tolerance
-        n_ch = len(self._qrows)
+        n_ch, n_j = len(self._qrows), len(self._jx)
         for q, cands in enumerate(self.candidates):
             rows = np.array(self.quantities[q])
+            signed = self.is_minimum(q)
+            sign = -1.0 if signed else 1.0  # a least normal force is the largest -N
             cands.sort(key=lambda c: -c[0])
             for U, seg, lo, hi in cands:
                 best = self.quantity_peak(q)
-                if U <= best * (1.0 + rtol):
+                if U <= (best + rtol * abs(best) if signed else best * (1.0 + rtol)):
                     break
                 seg = seg.closed()
                 m, r = seg.m, seg.m.red
                 val, tb = peak_search(lo, hi, m.lam[r], seg.eta0[r], seg.b0[r], seg.b1[r],
-                                      np.ascontiguousarray(m.Cm_red[rows]), np.ascontiguousarray(m.Du[rows]),
-                                      np.ascontiguousarray(seg.off[rows]), seg.u0, seg.slope, best, -1.0, rtol, 0.0)
+                                      np.ascontiguousarray(sign * m.Cm_red[rows]), np.ascontiguousarray(sign * m.Du[rows]),
+                                      np.ascontiguousarray(sign * seg.off[rows]), seg.u0, seg.slope, best, -1.0, rtol,
+                                      0.0, signed)
                 if tb >= 0.0 and val > best:
-                    if q < n_ch:
+                    if signed:
+                        self.min_normal[self.iso_names[q - n_ch - n_j]] = -val
+                    elif q < n_ch:
                         self.tracker.offer(int(rows[0]), seg.t0 + tb, val)
                     else:
                         self.tracker.journal_peak[q - n_ch] = val

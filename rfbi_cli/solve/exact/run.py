@@ -47,17 +47,20 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         self._direct: dict[tuple[int, ...], tuple] = {}
         self._bounds: dict[tuple[int, ...], tuple] = {}
         self._cand: tuple | None = None  # the compiled loop's candidate buffers
-        #: reported quantities, bounded between samples: the refined channels, then the journal orbits
+        self._normal_idx = np.array([self.idx[f"normal_{n}"] for n in self.iso_names], dtype=np.int64)
+        #: reported quantities, bounded between samples: the refined channels, the journal orbits,
+        #: then the isolators' least normal forces (the peaks of -N)
         self._qrows = np.array([i for i, o in enumerate(system.outputs) if o.refine], dtype=np.int64)
         self._jx = np.array([ix for _, ix, _ in self.tracker.journals], dtype=np.int64)
         self._jy = np.array([iy for _, _, iy in self.tracker.journals], dtype=np.int64)
-        self.quantities = [(int(c),) for c in self._qrows] + [(int(x), int(y)) for x, y in zip(self._jx, self._jy)]
-        #: the output rows of the bounds' |C| (:meth:`bound_maps`): refined channels, journal x, journal y
-        self.quantity_rows = np.concatenate([self._qrows, self._jx, self._jy]).astype(np.int64)
+        self.quantities = ([(int(c),) for c in self._qrows] + [(int(x), int(y)) for x, y in zip(self._jx, self._jy)]
+                           + [(int(n),) for n in self._normal_idx])
+        #: the output rows of the bounds' |C| (:meth:`bound_maps`): refined channels, journal x, journal y,
+        #: normal forces
+        self.quantity_rows = np.concatenate([self._qrows, self._jx, self._jy, self._normal_idx]).astype(np.int64)
         self.candidates: list[list] = [[] for _ in self.quantities]
         self.quiet = False  # the first sub-interval after a marginal event: samples only
         self.floor = np.zeros(0)  # the current phase's representation error per switching function
-        self._normal_idx = np.array([self.idx[f"normal_{n}"] for n in self.iso_names], dtype=np.int64)
         self._force_normal_idx = [(self.idx[f"stick_force_{n}"], self.idx[f"normal_{n}"]) for n in self.iso_names]
         self._lim_idx = np.array([[ix, iy] for ix, iy, _ in self.limits], dtype=np.int64).reshape(-1, 2)
         self._lim_val = np.array([lim for _, _, lim in self.limits], dtype=float)
@@ -65,6 +68,11 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         self.y_entry = np.zeros(len(self.names))  # the outputs at the last entry into a phase (:meth:`enter`)
         self._force_maps: dict[tuple[int, ...], tuple] = {}
         self.event_log: list | None = [] if self.log_events else None
+
+    def sample_points(self, h: float) -> int:
+        """Sub-grid points of an input interval of length ``h``: the history's where the run
+        records one (or the energy account), else ``check_points``."""
+        return self.method.points_per_interval(h, self.history is not None or self.energy.active)
 
     def mp(self, key: tuple[int, ...]) -> ModalPhase:
         if key not in self.modal:
@@ -246,7 +254,7 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         sub-interval (:mod:`.bounds`), the first sign change searched where a switching
         function's bound fails, the candidates for the peaks."""
         t_end = t_k + h
-        n_sub = self.method._substeps(h)
+        n_sub = self.sample_points(h)
         events_here = 0
         while True:
             self.steps += 1
