@@ -128,6 +128,9 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
         for i in range(m):
             CTr[i, o] = Cmr[o, i]
             CTi[i, o] = Cmi[o, i]
+    uu = np.empty(3)  # the segment's inputs at its start and their slope, for the searches
+    ss = np.empty(3)
+    ue = np.empty(3)
     So = np.empty(n_sw)
     for r in range(n_sw):
         So[r] = _dot_off(Ssel, r, off)
@@ -236,7 +239,7 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                         c0[i] = complex(b0r[i], b0i[i])
                         c1[i] = complex(b1r[i], b1i[i])
                     stored = True
-                uu, ss = np.array([u0x, u0y, 1.0]), np.array([sx, sy, 0.0])
+                uu[0], uu[1], uu[2], ss[0], ss[1], ss[2] = u0x, u0y, 1.0, sx, sy, 0.0
                 found, flo, fhi = first_negative(ta, tau, gp[r], acc, lam, e0, c0, c1, Sm[r], Su[r], So[r], absS[r],
                                                  uu, ss, xtol, floor[r])
                 if not found:
@@ -258,20 +261,20 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                 stop[3] = best_lo
                 stop[4] = best_hi
                 # the event located (:func:`locate_root`), its left limit: ``ev_eta``, ``ev_y``
-                uu, ss = np.array([u0x, u0y, 1.0]), np.array([sx, sy, 0.0])
+                uu[0], uu[1], uu[2], ss[0], ss[1], ss[2] = u0x, u0y, 1.0, sx, sy, 0.0
                 tau_e = locate_root(best_lo, best_hi, xtol, lam, e0, c0, c1, Sm[best_row], Su[best_row],
                                     So[best_row], uu, ss)
                 stop[5] = tau_e
                 _state_at(tau_e, lam, e0, c0, c1, ev_eta)
-                ue = np.array([u0x + sx * tau_e, u0y + sy * tau_e, 1.0])
+                ue[0], ue[1], ue[2] = u0x + sx * tau_e, u0y + sy * tau_e, 1.0
                 for o in range(n_out):
-                    ev_y[o] = _row_split(ev_eta, Cmr[o], Cmi[o], Du[o], off[o], ue)
+                    ev_y[o] = _row_at(ev_eta, Cmr, Cmi, Du, off, o, ue)
                 # the sub-interval up to the event, within [ta, best_hi]: a candidate where it could
                 # beat a peak (the caller cuts its bracket at the event)
                 _state_at(best_hi, lam, e0, c0, c1, eta_hi)
-                uh = np.array([u0x + sx * best_hi, u0y + sy * best_hi, 1.0])
+                ue[0], ue[1], ue[2] = u0x + sx * best_hi, u0y + sy * best_hi, 1.0
                 for o in range(n_out):
-                    y[o] = _row_split(eta_hi, Cmr[o], Cmi[o], Du[o], off[o], uh)
+                    y[o] = _row_at(eta_hi, Cmr, Cmi, Du, off, o, ue)
                 _candidates(k, ts, ta, best_hi, yp, y, w, wsum, qrows, jx, jy, normal_idx, absB, maxB, peak, jpeak,
                             min_normal, er, ei,
                             cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, ncand)
@@ -425,11 +428,13 @@ def _may_beat(x, y, peak):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _row_split(eta, cr, ci, du, off, u):  # pragma: no cover - compiled
-    """One output from the reduced modal state, its map split in real and imaginary parts."""
-    acc = off + du[0] * u[0] + du[1] * u[1] + du[2] * u[2]
+def _row_at(eta, Cr, Ci, Du, off, o, u):  # pragma: no cover - compiled
+    """Output ``o`` from the reduced modal state, its map split in real and imaginary parts
+    (the whole maps and a row index: no row views, whose reference counts cost more than
+    the sum)."""
+    acc = off[o] + Du[o, 0] * u[0] + Du[o, 1] * u[1] + Du[o, 2] * u[2]
     for i in range(eta.shape[0]):
-        acc += cr[i] * eta[i].real - ci[i] * eta[i].imag
+        acc += Cr[o, i] * eta[i].real - Ci[o, i] * eta[i].imag
     return acc
 
 
