@@ -226,8 +226,8 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                     acc += Ssel[r, o] * y[o]
                 g[r] = acc
                 lo_g = min(gp[r], acc)
-                if lo_g > maxS[r] * wsum or (quiet and k == k0 and j == 0 and partial):
-                    continue
+                if lo_g > maxS[r] * wsum or (quiet and k == k0 and j == 0 and partial and acc >= 0.0):
+                    continue  # (after a marginal event the first sub-interval is searched only if it ends below zero)
                 bnd = 0.0
                 for i in range(m):
                     bnd += absS[r, i] * w[i]
