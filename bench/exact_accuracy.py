@@ -20,9 +20,11 @@ from typing import Any
 
 from .context import ROOT, Context, log
 
-#: The peaks the solver guarantees between samples (relative error), and the slips (absolute, m).
-RELATIVE = ("peak_disk_acc_m_s2", "peak_floor_acc_m_s2", "peak_drift_m", "peak_journal_ratio")
-ABSOLUTE = ("peak_slip_machine_m", "peak_slip_building_m")
+#: The peaks the solver guarantees between samples and the least normal forces (relative error),
+#: and the slips, peak and residual (absolute, m).
+RELATIVE = ("peak_disk_acc_m_s2", "peak_floor_acc_m_s2", "peak_drift_m", "peak_journal_ratio",
+            "min_normal_machine_n", "min_normal_building_n")
+ABSOLUTE = ("peak_slip_machine_m", "peak_slip_building_m", "residual_slip_machine_m", "residual_slip_building_m")
 COUNTS = ("events", "transitions_machine", "transitions_building")
 #: The targets of issue 12.
 REL_TARGET, ABS_TARGET = 5e-4, 1e-6
