@@ -185,6 +185,14 @@ class CoupledSystem:
         return b
 
     @cached_property
+    def output_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The :attr:`outputs`' rows stacked, ``(z, v, a, u)`` (read-only: the phases share them)."""
+        rows = tuple(np.array([getattr(o, part) for o in self.outputs]) for part in ("z", "v", "a", "u"))
+        for r in rows:
+            r.flags.writeable = False
+        return rows
+
+    @cached_property
     def outputs(self) -> list[Output]:
         """Every output channel, by name: the result rows take their peaks and final values from these."""
         lay, p = self.layout, self.parts
@@ -374,12 +382,12 @@ class Phase:
     @classmethod
     def build(cls, sys: CoupledSystem, phases: tuple[int, ...]) -> "Phase":
         f, M, C, K, Bu = phase_matrices(sys, phases)
-        lu = sla.lu_factor(M)
-        Ax = -sla.lu_solve(lu, np.hstack([K, C]))
-        Au = sla.lu_solve(lu, Bu)
+        solve = _lu_solver(M)
+        Ax = -solve(np.hstack([K, C]))
+        Au = solve(Bu)
         held = sys.stuck_dofs(phases)
         load = -sys.K[np.ix_(f, held)] if held else None
-        As = sla.lu_solve(lu, load) if load is not None and np.any(load) else None
+        As = solve(load) if load is not None and np.any(load) else None
         return cls(phases, f, M, C, K, Bu, Ax, Au, As)
 
     @property
@@ -405,11 +413,11 @@ class Phase:
             return self._maps
         f, n = self.free, self.n
         outs = sys.outputs
-        Z = np.array([o.z for o in outs])
-        V = np.array([o.v for o in outs])
-        Aa = np.array([o.a for o in outs])
-        U = np.array([o.u for o in outs])
-        for w, j in sys.moving_internal(self.phases):  # its value z_s - v_w (its slot's position unobserved)
+        Z, V, Aa, U = sys.output_rows
+        moving = sys.moving_internal(self.phases)
+        if moving:
+            Z, V = Z.copy(), V.copy()
+        for w, j in moving:  # its value z_s - v_w (its slot's position unobserved)
             Z[:, j] += Z[:, w]
             V[:, w] -= Z[:, w]
             Z[:, w] = 0.0
@@ -421,6 +429,26 @@ class Phase:
             Cs = Cs + Aa[:, f] @ self.As
         self._maps = (Cx, Du, Cs)
         return self._maps
+
+
+def _lu_solver(M: np.ndarray):
+    """``b -> M^-1 b`` by LAPACK's LU (``getrf``, ``getrs``), called as ``scipy.linalg.lu_factor``
+    and ``lu_solve`` call them (the same results to the last bit) without their per-call
+    wrappers, which cost more than the factorisation of a phase's small mass matrix."""
+    if not np.isfinite(M).all():
+        raise FloatingPointError("a phase's mass matrix is not finite")
+    getrf, getrs = sla.get_lapack_funcs(("getrf", "getrs"), (M,))
+    lu, piv, info = getrf(M, overwrite_a=False)
+    if info != 0:
+        raise FloatingPointError(f"a phase's mass matrix is singular (getrf info {info})")
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        x, info = getrs(lu, piv, b, trans=0, overwrite_b=False)
+        if info != 0:
+            raise FloatingPointError(f"getrs info {info}")
+        return x
+
+    return solve
 
 
 def phase_matrices(sys: CoupledSystem, phases: Sequence[int]) -> tuple[np.ndarray, ...]:
