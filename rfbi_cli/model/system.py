@@ -435,6 +435,8 @@ def _lu_solver(M: np.ndarray):
     """``b -> M^-1 b`` by LAPACK's LU (``getrf``, ``getrs``), called as ``scipy.linalg.lu_factor``
     and ``lu_solve`` call them (the same results to the last bit) without their per-call
     wrappers, which cost more than the factorisation of a phase's small mass matrix."""
+    if M.size == 0:  # no free DOF: nothing to solve for
+        return lambda b: np.zeros((0,) + np.shape(b)[1:])
     if not np.isfinite(M).all():
         raise FloatingPointError("a phase's mass matrix is not finite")
     getrf, getrs = sla.get_lapack_funcs(("getrf", "getrs"), (M,))
