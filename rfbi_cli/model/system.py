@@ -343,6 +343,21 @@ class CoupledSystem:
             if w is not None:
                 z[w] = iso.internal_value(ph, float(z[self.isolator_dofs[j]]), float(z[w]), float(normals[j]))
 
+    @cached_property
+    def integrates(self) -> bool:
+        """Whether some phase has an integrated DOF (:func:`integrated_dofs`): each isolator
+        in each of its phases, the others in their initial ones (an isolator's phase changes
+        only its own row and column)."""
+        rest = [iso.initial_phase() for iso in self.isolators]
+        for j, iso in enumerate(self.isolators):
+            for code in iso.phase_names:
+                key = list(rest)
+                key[j] = code
+                f, _, C, K, _ = phase_matrices(self, key)
+                if len(integrated_dofs(self, f, K, C)):
+                    return True
+        return False
+
     def phase(self, phases: Sequence[int]) -> "Phase":
         """The linear time-invariant system of one phase (cached)."""
         key = tuple(int(p) for p in phases)
@@ -369,6 +384,10 @@ class Phase:
     #: ``z_f''`` per unit of each held DOF (:meth:`CoupledSystem.stuck_dofs`): the held internal
     #: coordinates' springs, ``M^-1 (-K[free, held])``; None when they load nothing (every RFBI).
     As: np.ndarray | None = None
+    #: The isolator DOFs of the phase on which no force depends, of position nor velocity
+    #: (:func:`integrated_dofs`: a pure-friction slider sliding): their positions are not
+    #: states of the exact method's first-order form (:meth:`first_order`), but integrals.
+    integrated: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     _maps: tuple | None = field(default=None, repr=False)
 
     @classmethod
@@ -380,7 +399,7 @@ class Phase:
         held = sys.stuck_dofs(phases)
         load = -sys.K[np.ix_(f, held)] if held else None
         As = sla.lu_solve(lu, load) if load is not None and np.any(load) else None
-        return cls(phases, f, M, C, K, Bu, Ax, Au, As)
+        return cls(phases, f, M, C, K, Bu, Ax, Au, As, integrated_dofs(sys, f, K, C))
 
     @property
     def n(self) -> int:
@@ -421,6 +440,51 @@ class Phase:
             Cs = Cs + Aa[:, f] @ self.As
         self._maps = (Cx, Du, Cs)
         return self._maps
+
+    @cached_property
+    def state(self) -> np.ndarray:
+        """The exact method's first-order state ``x = [z_p, z_f']`` as indices into ``[z_f, z_f']``:
+        every free DOF's velocity, the positions of all but the :attr:`integrated` DOFs."""
+        n = self.n
+        keep = np.ones(2 * n, dtype=bool)
+        keep[np.searchsorted(self.free, self.integrated)] = False
+        return np.flatnonzero(keep)
+
+    @cached_property
+    def positions(self) -> np.ndarray:
+        """The DOFs whose positions are in :attr:`state` (:attr:`free` but the integrated)."""
+        return self.free[np.isin(self.free, self.integrated, invert=True)]
+
+    def first_order(self, sys: CoupledSystem) -> tuple[np.ndarray, ...]:
+        """``(A, B, Cx, Du, Cs, Ci)``: ``x' = A x + B u`` and ``y = Cx x + Du u + Cs z_stuck +
+        Ci z_integrated`` on the state :attr:`state`. Without integrated DOFs these are
+        :attr:`A`, :attr:`B` and :meth:`output_maps` themselves (Ci empty). With them, their
+        position columns (zero in A: no force depends on them) leave A for Ci, so that a
+        slider's rigid sliding mode is one simple zero eigenvalue, not a Jordan block."""
+        Cx, Du, Cs = self.output_maps(sys)
+        if not len(self.integrated):
+            return self.A, self.B, Cx, Du, Cs, np.zeros((Cx.shape[0], 0))
+        x = self.state
+        drop = np.searchsorted(self.free, self.integrated)
+        A = self.A
+        if np.any(A[:, drop]):
+            raise FloatingPointError(f"the phase {self.phases}: a force depends on an integrated DOF")
+        return (np.ascontiguousarray(A[np.ix_(x, x)]), np.ascontiguousarray(self.B[x]), np.ascontiguousarray(Cx[:, x]),
+                Du, Cs, np.ascontiguousarray(Cx[:, drop]))
+
+
+def integrated_dofs(sys: CoupledSystem, free: np.ndarray, K: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """The isolator DOFs among a phase's ``free`` DOFs (its matrices ``K``, ``C`` on them)
+    whose columns and rows of K and C are zero: no force depends on their position nor
+    velocity (a pure-friction slider sliding or lifted off, a lead-rubber bearing with
+    neither post-yield spring nor damper while yielding, a friction pendulum of infinite
+    radius). Their (s, s') form a Jordan block of the state matrix (a double zero
+    eigenvalue with one eigenvector), which the modal form cannot represent; with a
+    damper (C nonzero) the block is diagonalisable, and kept."""
+    pos = {d: i for i, d in enumerate(free)}
+    out = [j for j in sys.isolator_dofs if j in pos
+           and not (K[:, pos[j]].any() or K[pos[j], :].any() or C[:, pos[j]].any() or C[pos[j], :].any())]
+    return np.array(sorted(out), dtype=int)
 
 
 def phase_matrices(sys: CoupledSystem, phases: Sequence[int]) -> tuple[np.ndarray, ...]:

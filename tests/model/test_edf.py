@@ -19,7 +19,7 @@ from rfbi_cli.case.excitation import make_excitation
 from rfbi_cli.case.simulate import run_case
 from rfbi_cli.config import load_config
 from rfbi_cli.model.isolators import FREE, SLIP_NEG, SLIP_POS, STICK
-from rfbi_cli.model.isolators.pure_friction import centring_bound
+from rfbi_cli.model.isolators.edf import centring_bound
 from rfbi_cli.model.system import assemble
 from rfbi_cli.solve import METHODS, SolverOptions
 from rfbi_cli.units import G

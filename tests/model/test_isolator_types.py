@@ -6,7 +6,7 @@ form for the linear LRB), the limits between the types (FPS with R -> infinity i
 friction; lead-rubber with no yield force is its post-yield
 spring and with a yield force never reached the LRB of its initial stiffness; the LRB is
 the RFBI at mu = 0), the energy balance of the coupled model and the exact integrator
-against Newmark. The friction pendulum's approximation under vertical input (the static weight
+against Newmark (pure friction exactly, and the limits that reach it: tests/model/test_pure_friction.py). The friction pendulum's approximation under vertical input (the static weight
 in the restoring term) is measured against a block with the exact N(t). The EDF's own
 block, limits and vertical input are in tests/model/test_edf.py.
 """
@@ -24,7 +24,6 @@ from rfbi_cli.config import load_config
 from rfbi_cli.config.schema import ISOLATOR_TYPE_NAMES
 from rfbi_cli.model.isolators import ISOLATOR_TYPES, LINEARISATIONS, IsolatorType
 from rfbi_cli.model.isolators.friction_pendulum import radius_of_period
-from rfbi_cli.model.isolators.pure_friction import CENTRING_PERIOD, centring_bound
 from rfbi_cli.model.system import CONFIGURATIONS, assemble
 from rfbi_cli.solve import METHODS, SolverOptions
 from rfbi_cli.units import G, rpm_to_rad_s
@@ -265,31 +264,6 @@ def block_parts(case):
     return p.machine_mass + p.machine_mat_mass, p.isolators["machine"]
 
 
-def test_pure_friction_block_matches_a_block_without_any_spring(monkeypatch):
-    """Against a block with no spring at all; and the centring spring's own effect (its
-    period 1e5 s against 1e6 s) within its bound ``omega_c^2 max|s| T^2 / 2``."""
-    sets = both("pure_friction", ["mu=0.15"]) + [HARMONIC_X, HARMONIC_Y]
-    case = block_row(sets)
-    m, iso = block_parts(case)
-    assert iso.stiffness == pytest.approx(m * (2 * np.pi / CENTRING_PERIOD) ** 2) and iso.damping == 0.0
-    ref = slider_reference(m, lambda t: 0.0, 0.0, lambda t: 0.15 * m * (G + case.ay(t)), case.ax, 4.0)
-    assert case.row["transitions_machine"] >= 6 and case.row["transitions_machine"] == ref["switches"]
-    # the reference's own accuracy (solve_ivp across the input's kinks, stick found on a grid)
-    assert case.row["peak_slip_machine_m"] == pytest.approx(ref["peak"], rel=1e-5)
-    assert case.row["residual_slip_machine_m"] == pytest.approx(ref["final"], abs=1e-5 * ref["peak"])
-    assert abs(case.row["residual_slip_machine_m"]) > 1e-3  # a pure slider keeps an offset
-    from rfbi_cli.model.isolators import pure_friction
-
-    # a centring spring 100 times stiffer (T_c = 1e4 s): its effect measurable, within its bound
-    # (the default's, 2e-9 m here, is below the event location's round-off)
-    monkeypatch.setattr(pure_friction, "CENTRING_PERIOD", CENTRING_PERIOD / 10)
-    stiffer = block_row(sets)
-    assert block_parts(stiffer)[1].stiffness == pytest.approx(iso.stiffness * 100)
-    bound = centring_bound(ref["peak"], 4.0)
-    for col in ("peak_slip_machine_m", "residual_slip_machine_m"):
-        assert bound / 100 < abs(stiffer.row[col] - case.row[col]) <= bound, (col, bound)
-
-
 def fps_reference(case, m, R, mu, exact_normal: bool):
     ay = case.ay
     k_of = (lambda t: m * (G + ay(t)) / R) if exact_normal else (lambda t: m * G / R)
@@ -327,17 +301,6 @@ def test_lead_rubber_block_matches_a_bilinear_oscillator():
 
 
 # --------------------------------------------------------------------------- limits between the types
-
-
-def test_friction_pendulum_of_infinite_radius_is_pure_friction():
-    R = radius_of_period(CENTRING_PERIOD)  # the centring spring's radius: the same law
-    base = ["excitation.duration=5", "machine.type=rigid"]
-    a = run_case(load_config(sets=base + both("friction_pendulum", ["mu=0.05", f"radius={R}"])), ISOLATED)
-    b = run_case(load_config(sets=base + both("pure_friction", ["mu=0.05"])), ISOLATED)
-    for x, y in zip(a, b):
-        assert x.row["transitions_machine"] == y.row["transitions_machine"]
-        for col in ("peak_disk_acc_m_s2", "peak_slip_machine_m", "peak_slip_building_m", "residual_slip_building_m"):
-            assert x.row[col] == pytest.approx(y.row[col], rel=1e-9, abs=1e-12), (x.configuration, col)
 
 
 def test_lead_rubber_limits_are_linear_bearings():
@@ -447,7 +410,8 @@ def test_eigen_linearisations_of_each_type_are_the_linear_bearings_they_mean(con
 
 
 def test_a_pure_friction_slider_is_not_an_instability():
-    """Its centring pair (|lambda| 6e-5 rad/s, real part round-off) is neutral, not growth."""
+    """Its sliding mode (a zero eigenvalue pair of the linearisation: no spring, no damper;
+    round-off splits it) is neutral, not growth."""
     row = run_case(load_config(sets=["excitation.duration=0.2"] + both("pure_friction", ["mu=0.1"])),
                    ["rotor-rfbi-structure-rfbi"])[0].row
     assert row["linear_stable"] and row["linear_max_real_1_s"] < -0.01

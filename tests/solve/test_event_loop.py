@@ -205,10 +205,10 @@ def test_uplift_and_landing_resolve_alike_in_compiled_code_and_in_python(monkeyp
     assert_same(fast, slow)
 
 
-@pytest.mark.parametrize("machine,building", [("pure_friction", "friction_pendulum"), ("lrb", "rfbi")])
+@pytest.mark.parametrize("machine,building", [("rfbi", "friction_pendulum"), ("lrb", "rfbi")])
 def test_the_other_coulomb_law_types_run_on_the_compiled_event_path_alike(monkeypatch, machine, building):
-    """Pure friction, the friction pendulum and the laminated rubber bearing (which never
-    switches) share the RFBI's law: the compiled event path, equal to the numpy one."""
+    """The friction pendulum and the laminated rubber bearing (which never switches) share
+    the RFBI's law: the compiled event path, equal to the numpy one."""
     params = {"pure_friction": ["mu=0.05"], "friction_pendulum": ["period=2.5", "mu=0.05"],
               "lrb": ["period=2.0", "damping=0.05"], "rfbi": ["mu=0.05"]}
     sets = ["excitation.duration=5"]
@@ -218,3 +218,15 @@ def test_the_other_coulomb_law_types_run_on_the_compiled_event_path_alike(monkey
     slow, _ = run(sets, "rotor-rfbi-structure-rfbi", monkeypatch, "numpy")
     assert used and fast.events > 10
     assert_same(fast, slow)
+
+
+def test_a_pure_friction_run_leaves_the_compiled_event_path_and_equals_the_numpy_one(monkeypatch):
+    """A slider without spring or damper has phases whose slip is integrated (docs/model.md):
+    the compiled event path and sampling loop do not carry that integral, so such a run has
+    its sliding phases sampled in Python (the compiled kernels for the rest): equal to numpy."""
+    sets = ["excitation.duration=5", "isolators.machine.type=pure_friction", "isolators.machine.mu=0.05",
+            "isolators.building.type=friction_pendulum", "isolators.building.period=2.5", "isolators.building.mu=0.05"]
+    fast, used = run(sets, "rotor-rfbi-structure-rfbi", monkeypatch, "loop")
+    slow, _ = run(sets, "rotor-rfbi-structure-rfbi", monkeypatch, "numpy")
+    assert not used and fast.events > 10
+    assert_same(fast, slow, rel=1e-9)

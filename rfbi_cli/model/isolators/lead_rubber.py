@@ -31,7 +31,6 @@ import numpy as np
 
 from ...units import G
 from .base import FREE, SLIP_NEG, SLIP_POS, SLIPS, STICK, NeededForce, linearised
-from .pure_friction import centring_stiffness
 from .rfbi import MARGIN, near_limit
 
 #: Defaults of the parameters a config leaves out: post-yield stiffness ratio alpha, F_y / (M g).
@@ -149,10 +148,9 @@ class LeadRubber:
 
     @property
     def post_yield_stiffness(self) -> float:
-        """``alpha k_0``; where it and the damper are both zero, the centring spring of
-        :mod:`.pure_friction` (a yielding bearing with neither would be a Jordan block)."""
-        k = self.post_yield_ratio * self.stiffness
-        return k if (k > 0.0 or self.damping > 0.0) else centring_stiffness(self.carried_mass)
+        """``alpha k_0`` (where it and the damper are both zero, the yielding bearing's slip is
+        an integrated DOF of the exact method, as a pure-friction slider's)."""
+        return self.post_yield_ratio * self.stiffness
 
     # ------------------------------------------------------------------ switching
     def switching_functions(self, phase: int) -> tuple[str, ...]:

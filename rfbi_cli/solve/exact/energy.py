@@ -48,15 +48,17 @@ class EnergyAccount:
         taus = taus.ravel()
         eta = m.eta_at(eta0, b0, b1, taus)
         x = (m.V @ eta).real
-        n = len(m.free)
+        n = len(m.positions)
         U = u0[:, None] + slope[:, None] * taus[None, :]
         sys = self.sys
         N = sys.n
         z = np.repeat(z_template[:, None], len(taus), axis=1)
         v = np.zeros((N, len(taus)))
         acc = np.zeros((N, len(taus)))
-        z[m.free] = x[:n]
+        z[m.positions] = x[:n]
         v[m.free] = x[n:]
+        if len(m.integ):  # their values (no force depends on them: for the record)
+            z[m.integ] += m.drift(eta0, b0, b1, taus)
         acc[m.free] = m.Ax @ x + m.Au @ U
         p_in = -(sys.Px @ v) * U[0] - (sys.Py @ v) * U[1]
         p_damp = np.sum(v * (self.Csym @ v), axis=0)

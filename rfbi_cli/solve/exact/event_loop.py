@@ -26,9 +26,11 @@ COULOMB_LAW = "coulomb"
 
 def supported(run) -> bool:
     """Whether the compiled event path can run ``run``: every isolator's law compiled, no
-    internal coordinate, a record of more than one instant."""
+    internal coordinate, no phase with an integrated DOF (a slider without spring or
+    damper: :attr:`~rfbi_cli.model.system.CoupledSystem.integrates`), a record of more
+    than one instant."""
     t = run.exc.t
-    if len(t) < 2 or not t[1] > t[0] or run.sys.internal_dofs:
+    if len(t) < 2 or not t[1] > t[0] or run.sys.internal_dofs or run.sys.integrates:
         return False
     return all(compiled_law(iso) == COULOMB_LAW for iso in run.isos)
 

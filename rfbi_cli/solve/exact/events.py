@@ -101,6 +101,10 @@ class EventHandling:
         else:
             eta_e = m.eta_at(eta0, b0, b1, tau_e)[:, 0]
             Y_e = m.outputs(eta_e[:, None], u_e[:, None], off)
+        D = self.drift(seg, tau_e)
+        if D is not None:  # the integrated DOFs at the event: their outputs, the state's coordinates
+            Y_e = Y_e + m.Ci @ D
+            self.move_integrated(m, D[:, 0])
         self.take(seg, np.array([tau_e]), Y_e)
         self.after_event(row, eta_e, t0 + tau_e, u_e)
 

@@ -38,6 +38,42 @@ def phi_functions(lam: np.ndarray, tau: np.ndarray | float) -> tuple[np.ndarray,
     return e, p1, p2
 
 
+#: Below this |lambda tau| the integrals' phi functions (:func:`phi_integrals`) use their series.
+INTEGRAL_SERIES_LIMIT = 1.0
+#: Terms of that series: the first left out is below 1e-16 of the sum at |lambda tau| = 1.
+INTEGRAL_SERIES_TERMS = 18
+
+
+def phi_integrals(lam: np.ndarray, tau: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """phi1, phi2 and ``phi3 = (e^{lambda tau} - 1 - lambda tau - lambda^2 tau^2 / 2) / lambda^3``:
+    ``int_0^tau eta = phi1 eta0 + phi2 b0 + phi3 b1`` of the modal form (broadcast over ``lam``
+    and ``tau``). ``phi_m = tau^m sum_k z^k / (k + m)!`` (``z = lambda tau``) below
+    :data:`INTEGRAL_SERIES_LIMIT`, where the closed form would cancel (phi3's numerator is
+    ``z^3 / 6`` at small z), and the closed form above it.
+
+    Examples
+    --------
+    >>> p1, p2, p3 = phi_integrals(np.array([0j, -2.0 + 0j]), 0.5)
+    >>> [round(float(x), 12) for x in p3.real]  # tau^3 / 6, and (e^-1 - 1 + 1 - 1/2) / -8
+    [0.020833333333, 0.016519819844]
+    """
+    lam, tau = np.broadcast_arrays(np.asarray(lam, dtype=complex), np.asarray(tau, dtype=float))
+    z = lam * tau
+    small = np.abs(z) < INTEGRAL_SERIES_LIMIT
+    zs = np.where(small, z, 0.0)
+    series = []
+    for m in (1, 2, 3):  # Horner: sum_k z^k / (k + m)!, k < INTEGRAL_SERIES_TERMS
+        acc = np.zeros_like(zs)
+        for k in range(INTEGRAL_SERIES_TERMS - 1, -1, -1):
+            acc = acc * zs + 1.0 / float(np.prod(np.arange(1, k + m + 1)))
+        series.append(acc * tau**m)
+    e = np.exp(z)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        L = np.where(small, 1.0, lam)
+        closed = ((e - 1) / L, (e - 1 - z) / L**2, (e - 1 - z - z * z / 2) / L**3)
+    return tuple(np.where(small, a, b) for a, b in zip(series, closed))
+
+
 def conjugate_pairs(upper: np.ndarray, lower: np.ndarray) -> np.ndarray:
     """For each eigenvalue of ``upper`` (positive imaginary parts), the index in ``lower``
     (negative ones) of its conjugate: the nearest to its conjugate not yet taken, in turn.
@@ -148,6 +184,11 @@ class ModalPhase:
     red: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # one mode of each conjugate pair
     partner: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # for red, the conjugate's index (-1: real)
     Cm_red: np.ndarray | None = None  # Cm on the reduced modes, doubled for the pairs
+    #: The DOFs whose positions are states (``x = [z_pos, z_free']``), the integrated DOFs
+    #: (:attr:`~rfbi_cli.model.system.Phase.integrated`) and the outputs per unit of them.
+    pos: np.ndarray | None = None
+    integ: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    Ci: np.ndarray | None = None
 
     def reduce(self) -> None:
         """Pick one mode of each conjugate pair: outputs are then 2 Re(C eta) for a pair."""
@@ -170,6 +211,9 @@ class ModalPhase:
         self.V_red = np.ascontiguousarray(self.V[:, self.red] * w[None, :])
         self.Cm_red_im = np.ascontiguousarray(self.Cm_red.imag)
         self.Bm_red = np.ascontiguousarray(self.Bm[self.red])
+        pos = self.free if self.pos is None else self.pos
+        rows = len(pos) + np.searchsorted(self.free, self.integ)  # the integrated DOFs' velocities in x
+        self.Vi_red = np.ascontiguousarray(self.V_red[rows])
 
     def with_load(self, acc: np.ndarray) -> "ModalPhase":
         """This phase with the constant extra acceleration ``acc`` of its free DOFs (the load
@@ -179,11 +223,24 @@ class ModalPhase:
 
         out = copy.copy(self)
         out.Bm = self.Bm.copy()
-        out.Bm[:, 2] += self.Vinv @ np.concatenate([np.zeros(len(self.free)), acc])
+        out.Bm[:, 2] += self.Vinv @ np.concatenate([np.zeros(len(self.positions)), acc])
         out.Au = self.Au.copy()
         out.Au[:, 2] += acc
         out.Bm_red = np.ascontiguousarray(out.Bm[out.red])
         return out
+
+    @property
+    def positions(self) -> np.ndarray:
+        """The DOFs whose positions are in the first-order state (all free ones but the integrated)."""
+        return self.free if self.pos is None else self.pos
+
+    def drift(self, eta0: np.ndarray, b0: np.ndarray, b1: np.ndarray, tau) -> np.ndarray:
+        """How far each integrated DOF has moved since the segment's start (integrated DOFs x
+        len(tau)): ``Re(V_v int_0^tau eta)`` on the reduced modes, with
+        ``int_0^tau eta = phi1 eta0 + phi2 b0 + phi3 b1`` (:func:`phi_integrals`)."""
+        r = self.red
+        p1, p2, p3 = phi_integrals(self.lam[r][:, None], np.atleast_1d(tau)[None, :])
+        return (self.Vi_red @ (p1 * eta0[r][:, None] + p2 * b0[r][:, None] + p3 * b1[r][:, None])).real
 
     def expand(self, eta_red: np.ndarray) -> np.ndarray:
         """The full modal state from the reduced one (conjugates filled in)."""
@@ -213,9 +270,9 @@ class ModalPhase:
         ph = system.phase(key)
         content = None
         if shared is not None:
-            Cx, Du, Cs = ph.output_maps(system)
+            A, B, Cx, Du, Cs, Ci = ph.first_order(system)
             h = hashlib.sha1()
-            for a in (ph.A, ph.B, Cx, Du, Cs, ph.free):
+            for a in (A, B, Cx, Du, Cs, ph.free) + ((Ci, ph.integrated) if len(ph.integrated) else ()):
                 h.update(np.ascontiguousarray(a).tobytes())
                 h.update(str(a.shape).encode())
             content = h.hexdigest()
@@ -230,19 +287,22 @@ class ModalPhase:
 
     @classmethod
     def _decompose(cls, system, key: tuple[int, ...], ph) -> "ModalPhase":
-        if ph.A.size == 0:  # nothing moves relative to the ground in this phase
+        A, B, Cx, Du, Cs, Ci = ph.first_order(system)  # ph.A, ph.B, its output maps unless it integrates
+        if A.size == 0:  # nothing moves relative to the ground in this phase
             lam, V, Vinv = np.zeros(0, complex), np.zeros((0, 0), complex), np.zeros((0, 0), complex)
         else:
             # inv(V), not dgeev's left eigenvectors scaled by w^H v: those are cheaper but
             # lose accuracy where eigenvalues are close, and a stick-slip run amplifies it
             # (a friction-study case chattered with them; see tests/test_time_response.py)
-            lam, V = eig_right(ph.A)
+            lam, V = eig_right(A)
             Vinv = np.linalg.inv(V)
-        err = decomposition_error(ph.A, lam, V, Vinv)
+        err = decomposition_error(A, lam, V, Vinv)
         if not np.isfinite(err) or err > 1e-6:
             raise FloatingPointError(f"the phase {key} state matrix is not diagonalisable accurately ({err:.1e})")
-        Cx, Du, Cs = ph.output_maps(system)
-        out = cls(key, ph.free, lam, V, Vinv, Vinv @ ph.B, Cx @ V, Du, Cs, ph.Ax, ph.Au)
+        Ax = ph.Ax if A is ph.A else np.ascontiguousarray(ph.Ax[:, ph.state])
+        out = cls(key, ph.free, lam, V, Vinv, Vinv @ B, Cx @ V, Du, Cs, Ax, ph.Au)
+        if len(ph.integrated):
+            out.pos, out.integ, out.Ci = ph.positions, ph.integrated, Ci
         out.reduce()
         return out
 

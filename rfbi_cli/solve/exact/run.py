@@ -73,19 +73,37 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
 
     def eta_of(self, m: ModalPhase, st: State) -> np.ndarray:
         """The modal state of a full state: the reduced modes, the conjugates filled in."""
-        x = np.concatenate([st.z[m.free], st.v[m.free]])
+        x = np.concatenate([st.z[m.positions], st.v[m.free]])
         return m.expand(m.Vinv_red @ x)
 
     def offset(self, m: ModalPhase, st: State) -> np.ndarray:
+        """The outputs' offset: from the stuck slips, and from the integrated DOFs' values."""
         stuck = self.direct_maps(m.key)[4]
-        return m.Cs @ st.z[stuck] if len(stuck) else np.zeros(len(self.names))
+        off = m.Cs @ st.z[stuck] if len(stuck) else np.zeros(len(self.names))
+        if len(m.integ):
+            off = off + m.Ci @ st.z[m.integ]
+        return off
+
+    def drift(self, seg: Segment, tau) -> np.ndarray | None:
+        """The integrated DOFs' motion since the segment's start at its times ``tau`` (None
+        when the phase has none): :meth:`.modal.ModalPhase.drift`."""
+        if not len(seg.m.integ):
+            return None
+        return seg.m.drift(seg.eta0, seg.b0, seg.b1, tau)
+
+    def move_integrated(self, m: ModalPhase, D: np.ndarray) -> None:
+        """The integrated DOFs moved on by ``D`` (their drift over the segment that ends here):
+        the template coordinates and the outputs' offset, which start the next segment."""
+        self.z = self.z.copy()
+        self.z[m.integ] += D
+        self.off = self.off + m.Ci @ D
 
     def state_from(self, m: ModalPhase, eta: np.ndarray, t: float, template: State) -> State:
         x = (m.V_red @ eta[m.red]).real  # a pair's two modes give twice the real part of one
-        n = len(m.free)
-        z = template.z.copy()
+        n = len(m.positions)
+        z = template.z.copy()  # and the integrated DOFs' values, which the caller brought up to date
         v = np.zeros_like(template.v)
-        z[m.free] = x[:n]
+        z[m.positions] = x[:n]
         v[m.free] = x[n:]
         if self.sys.internal_dofs:  # a moving internal coordinate's value is its slot's velocity
             self.sys.carry_internal(m.key, z, v)
@@ -133,6 +151,8 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         if As is not None:  # held internal coordinates load the phase: a constant input
             m = m.with_load(As @ st.z[self.direct_maps(key)[4]])
         self.m = m
+        if len(m.integ) and np.any(self.ssel(key) @ m.Ci):
+            raise FloatingPointError(f"the phase {key}: a switching function depends on an integrated DOF")
         self.eta = self.eta_of(m, st)
         self.z = st.z.copy()  # keeps the stuck slips (and the locked zeros)
         self.off = self.offset(m, st)
@@ -196,7 +216,7 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
                     loop.to_python()
                 self.status, self.message = "timeout", f"the case exceeded its time limit of {self.opts.time_limit:g} s at t = {self.t:.3f} s"
                 return
-            if compiled:
+            if compiled and not len(self.m.integ):  # an integrating phase: the Python interval below
                 if loop is not None:  # events and all; IRREGULAR hands the run's state back
                     code, k = loop.run_block(k, min(K, k + 512))
                 else:
@@ -269,6 +289,9 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
                 Y = m.outputs(eta, u0[:, None] + slope[:, None] * tau[None, :], off)
                 eta_red = eta[m.red]
                 eta_end = lambda: eta[:, -1]  # noqa: E731
+            D = self.drift(seg, tau)
+            if D is not None:  # the integrated DOFs' outputs: their values at the start plus the integral
+                Y = Y + m.Ci @ D
             tau_a, delta = subintervals(tau)
             W = weights(m.lam[m.red], np.column_stack([eta0[m.red], eta_red[:, :-1]]), b0[m.red], b1[m.red],
                         tau_a, delta)
@@ -278,6 +301,8 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
                 self.take(seg, tau, Y)
                 self.bound_peaks(seg, tau_a, tau, Y, W, self.last_Y)
                 self.eta, self.t, self.last_Y = eta_end(), t_end, Y[:, -1]
+                if D is not None and len(tau):
+                    self.move_integrated(m, D[:, -1])
                 return
             j, row, lo, hi = hit
             tau_e = self.locate(seg, row, lo, hi, float(tau[-1]))
@@ -287,6 +312,8 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
             # the sub-interval the event cuts short, bounded on [tau_a[j], hi] (its samples' weights)
             u_hi = u0 + slope * hi
             Y_hi = m.outputs(seg.eta(hi), u_hi[:, None], off)
+            if D is not None:
+                Y_hi = Y_hi + m.Ci @ self.drift(seg, hi)
             self.bound_peaks(seg, tau_a[j:j + 1], np.array([hi]), Y_hi, W[:, j:j + 1],
                              Y[:, j - 1] if j > 0 else self.last_Y, cut=tau_e)
             self.switch(seg, row, tau_e)
