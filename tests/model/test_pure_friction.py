@@ -58,13 +58,20 @@ def first_root(c: float, b: float, a: float, length: float, sign: float) -> floa
 
 def block_closed_form(t, ax, ay, mu):
     """A rigid block on pure friction, ``s'' = -x_g'' - F / m``, the input linear between the
-    samples ``t`` (``ax``, ``ay``). Stick while ``|x_g''| < mu (g + y_g'')``; slide with
-    ``F = sgn mu m (g + y_g'')``, started in the direction of ``-x_g''``, until s' = 0, then
-    stick or reverse. Returns the peak |s| (at a slide's end or the record's: s is monotone
-    in a slide), the final s, the number of phase changes and the event times."""
+    samples ``t`` (``ax``, ``ay``), ``n = g + y_g''``. Stick while ``|x_g''| < mu n``; slide with
+    ``F = sgn mu m n``, started in the direction of ``-x_g''``, until s' = 0, then stick or
+    reverse; lifted off (free, F = 0) from n = 0 until n > 0 again, then sliding the way it
+    moves. Returns the peak |s| (at a slide's ends, at a root of s' while free, or at the
+    record's end: s is monotone in a slide), the final s, the number of phase changes, the
+    event times, the free spans and the largest |s| at a turn while free."""
     s = v = 0.0
     phase = 0
-    peak, switches, times = 0.0, 0, []
+    peak, switches, times, free = 0.0, 0, [], []
+    turns = [0.0]  # |s| at the roots of s' while free
+
+    def move(r, q0, q1):
+        return s + v * r + q0 * r**2 / 2 + q1 * r**3 / 6, v + q0 * r + q1 * r**2 / 2
+
     for k in range(len(t) - 1):
         h = t[k + 1] - t[k]
         da, dy = (ax[k + 1] - ax[k]) / h, (ay[k + 1] - ay[k]) / h
@@ -72,35 +79,59 @@ def block_closed_form(t, ax, ay, mu):
         while True:
             a0, n0 = ax[k] + da * r0, G + ay[k] + dy * r0
             rest = h - r0
-            if phase == 0:  # watch mu n - a and mu n + a (linear): the first to reach zero
-                hits = []
-                for f0, f1, new in ((mu * n0 - a0, mu * dy - da, -1), (mu * n0 + a0, mu * dy + da, 1)):
-                    if f0 < 0.0:
-                        hits.append((0.0, new))
-                    elif f1 < 0.0 and -f0 / f1 <= rest:
-                        hits.append((-f0 / f1, new))
-                if not hits:
-                    break
-                r, phase = min(hits)
-                r0 += r
-                switches += 1
-                times.append(t[k] + r0)
-                continue
-            q0, q1 = -a0 - phase * mu * n0, -da - phase * mu * dy  # s'' = q0 + q1 r
-            r = first_root(v, q0, 0.5 * q1, rest, phase)
-            if r is None:
-                s += v * rest + q0 * rest**2 / 2 + q1 * rest**3 / 6
-                v += q0 * rest + q1 * rest**2 / 2
+            watch = [] if phase == 2 else [(n0, dy, 2)]  # uplift: n reaching zero
+            if phase == 0:  # stuck: mu n - a and mu n + a (linear) reaching zero
+                watch += [(mu * n0 - a0, mu * dy - da, -1), (mu * n0 + a0, mu * dy + da, 1)]
+            if phase == 2:  # landing: -n reaching zero
+                watch = [(-n0, -dy, 1)]
+            hits = []
+            for f0, f1, new in watch:
+                if f0 < 0.0:
+                    hits.append((0.0, new))
+                elif f1 < 0.0 and -f0 / f1 <= rest:
+                    hits.append((-f0 / f1, new))
+            r_lin = min(hits) if hits else (np.inf, None)
+            q0, q1 = -a0, -da  # s'' = q0 + q1 r (free); minus friction while sliding
+            if phase in (1, -1):
+                q0, q1 = q0 - phase * mu * n0, q1 - phase * mu * dy
+                r = first_root(v, q0, 0.5 * q1, min(rest, r_lin[0]), phase)
+                if r is not None and r < r_lin[0]:  # the slide ends: s' = 0
+                    s, v = move(r, q0, q1)
+                    v = 0.0
+                    r0 += r
+                    peak = max(peak, abs(s))
+                    a_e, n_e = ax[k] + da * r0, G + ay[k] + dy * r0
+                    phase = 0 if abs(a_e) < mu * n_e else (1 if -a_e > 0 else -1)
+                    switches += 1
+                    times.append(t[k] + r0)
+                    continue
+            if r_lin[1] is None:  # to the interval's end
+                if phase == 2:
+                    for x in np.roots([q1 / 2, q0, v]) if q1 != 0 else ([-v / q0] if q0 != 0 else []):
+                        if np.isreal(x) and 0 < x.real < rest:
+                            turns.append(abs(move(x.real, q0, q1)[0]))
+                if phase != 0:
+                    s, v = move(rest, q0, q1)
                 break
-            s += v * r + q0 * r**2 / 2 + q1 * r**3 / 6
-            v = 0.0
+            r, new = r_lin
+            if phase == 2:
+                for x in np.roots([q1 / 2, q0, v]) if q1 != 0 else ([-v / q0] if q0 != 0 else []):
+                    if np.isreal(x) and 0 < x.real < r:
+                        turns.append(abs(move(x.real, q0, q1)[0]))
+            if phase != 0:
+                s, v = move(r, q0, q1)
             r0 += r
             peak = max(peak, abs(s))
-            a_e, n_e = ax[k] + da * r0, G + ay[k] + dy * r0
-            phase = 0 if abs(a_e) < mu * n_e else (1 if -a_e > 0 else -1)
+            if phase == 2:  # landing: sliding the way it moves
+                free[-1] = (free[-1][0], t[k] + r0)
+                new = 1 if v > 0 else -1
+            elif new == 2:
+                free.append((t[k] + r0, np.inf))
+            phase = new
             switches += 1
             times.append(t[k] + r0)
-    return {"peak": max(peak, abs(s)), "final": s, "switches": switches, "times": np.array(times)}
+    return {"peak": max(peak, abs(s), max(turns)), "final": s, "switches": switches, "times": np.array(times), "free": free,
+            "turn": max(turns)}
 
 
 def block(sets, **kw):
@@ -174,6 +205,25 @@ def test_the_peak_slip_needs_no_sub_grid():
     t_peak = coarse.result.peaks["slip_machine"][1]
     assert np.min(np.abs(exc.t - t_peak)) > 1e-4
     assert np.min(np.abs(ref["times"] - t_peak)) < 1e-9
+
+
+def test_a_lifted_off_slider_s_peak_between_samples_is_found():
+    """Vertical input beyond g lifts the block off: free, no friction, its slip is not
+    monotone (its velocity turns with no event). With one sub-grid point per 10 ms interval the
+    bound of the integral (the chord plus delta max|s'| / 2) and its search find the extremum
+    of the closed form inside an interval."""
+    sets = both("pure_friction", ["mu=0.3"]) + [
+        "excitation.horizontal={harmonic: {amplitude: 4.0, frequency: 1.2, phase: 5.0, dt: 0.01}}",
+        "excitation.vertical={harmonic: {amplitude: 12.0, frequency: 0.5, dt: 0.01}}", "excitation.duration=2.0",
+        "solver.substeps=1"]
+    case, exc = block(sets)
+    ref = block_closed_form(exc.t, exc.ax, exc.ay, 0.3)
+    assert ref["turn"] == ref["peak"] > 0.1  # the reference's peak: a turn while free
+    t_peak = case.result.peaks["slip_machine"][1]
+    assert any(a < t_peak < b for a, b in ref["free"]), (t_peak, ref["free"])  # the peak is a free one
+    assert np.min(np.abs(exc.t - t_peak)) > 1e-4 and np.min(np.abs(ref["times"] - t_peak)) > 1e-4  # no sample there
+    assert case.row["peak_slip_machine_m"] == pytest.approx(ref["peak"], rel=1e-8)
+    assert case.row["residual_slip_machine_m"] == pytest.approx(ref["final"], abs=1e-8 * ref["peak"])
 
 
 def test_the_slip_is_the_integral_of_its_velocity_and_monotone_in_a_slide():

@@ -51,6 +51,8 @@ class PeakCapture:
                 return
             tau_a, tau, Y, W, Yall = tau_a[:n_ok - 1], tau[:n_ok - 1], Y[:, :n_ok - 1], W[:, :n_ok - 1], Yall[:, :n_ok]
         Bq = self.bound_maps(seg.key)[4] @ W
+        if len(seg.m.integ):
+            Bq = Bq + self.integral_bounds(seg, tau - tau_a, Yall, W)
         n_ch, n_j = len(self._qrows), len(self._jx)
         for q, rows in enumerate(self.quantities):
             if len(rows) == 1:
@@ -62,6 +64,78 @@ class PeakCapture:
             for j in np.nonzero(U > self.quantity_peak(q))[0]:
                 hi = float(tau[j]) if cut is None else min(float(tau[j]), cut)
                 self.candidates[q].append((float(U[j]), seg, float(tau_a[j]), hi))
+
+    def integral_terms(self, key: tuple[int, ...], m) -> tuple:
+        """Of a phase with integrated DOFs (cached): per reported channel, its coefficients on
+        them where they need a bound (``|Ci|``, zero where none: a slip that is the whole
+        channel and whose velocity is a switching function of the phase, so that it is
+        monotone until the phase ends), and the output rows of their velocities."""
+        cache = self._integral_terms
+        if key not in cache:
+            sel = self.ssel(key)
+            vel = np.array([self.idx[f"slip_{iso.name}_vel"] for j in m.integ
+                            for jj, iso in zip(self.sys.isolator_dofs, self.isos) if jj == j], dtype=np.int64)
+            watched = [any(np.count_nonzero(r) == 1 and abs(r[v]) == 1.0 for r in sel) for v in vel]
+            C = np.abs(m.Ci[self.quantity_rows])  # the journals read no slip: their rows are zero
+            for q, r in enumerate(self.quantity_rows):
+                pure = not np.any(m.Cm_red[r]) and not np.any(m.Du[r]) and np.count_nonzero(m.Ci[r]) == 1
+                for i, w in enumerate(watched):
+                    if w and pure:
+                        C[q, i] = 0.0
+            cache[key] = (np.ascontiguousarray(C), vel)
+        return cache[key]
+
+    def integral_bounds(self, seg: Segment, delta: np.ndarray, Yall: np.ndarray, W: np.ndarray) -> np.ndarray:
+        """What the integrated DOFs add to the reported quantities' bounds on a segment's
+        sub-intervals (lengths ``delta``; outputs ``Yall`` at their ends, the modes' weights
+        ``W``): an integral ``s`` of a velocity bounded by ``V`` on a sub-interval leaves the
+        chord of its end values by at most ``delta V / 2``, and ``V`` is the larger end value
+        of ``|s'|`` plus the velocity's own bound."""
+        C, vel = self.integral_terms(seg.key, seg.m)
+        Yv = np.abs(Yall[vel])
+        V = np.maximum(Yv[:, :-1], Yv[:, 1:]) + np.abs(seg.m.Cm_red[vel]) @ W
+        return C @ (V * (0.5 * delta)[None, :])
+
+    def integral_peak_search(self, seg: Segment, row: int, lo: float, hi: float, best: float,
+                             rtol: float) -> tuple[float, float]:
+        """The largest ``|y_row|`` on ``[lo, hi]`` of a segment whose channel reads integrated
+        DOFs, to ``rtol`` (relative): bisection, pieces dropped whose bound (the channel's
+        interpolation bound plus :meth:`integral_bounds`) cannot beat the best value found.
+        Returns ``(value, segment time)``, the time -1 when nothing beats ``best``."""
+        from .bounds import weights
+
+        m = seg.m
+        C, vel = self.integral_terms(seg.key, m)
+        q = int(np.flatnonzero(self.quantity_rows == row)[0])
+        absC = np.abs(m.Cm_red[row])
+
+        def at(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            eta = seg.eta(x)
+            Y = m.outputs(eta, seg.u0[:, None] + seg.slope[:, None] * x[None, :], seg.off)
+            Y = Y + m.Ci @ m.drift(seg.eta0, seg.b0, seg.b1, x)
+            return Y, eta[m.red]
+
+        found, t_found = best, -1.0
+        pieces = [(lo, hi)]
+        for _ in range(200):
+            if not pieces:
+                break
+            a = np.array([p[0] for p in pieces])
+            b = np.array([p[1] for p in pieces])
+            Ya, eta_a = at(a)
+            Yb, _ = at(b)
+            for Y, x in ((Ya, a), (Yb, b)):
+                i = int(np.argmax(np.abs(Y[row])))
+                if abs(Y[row, i]) > found:
+                    found, t_found = float(abs(Y[row, i])), float(x[i])
+            d = b - a
+            W = weights(m.lam[m.red], eta_a, seg.b0[m.red], seg.b1[m.red], a, d)
+            V = np.maximum(np.abs(Ya[vel]), np.abs(Yb[vel])) + np.abs(m.Cm_red[vel]) @ W
+            U = np.maximum(np.abs(Ya[row]), np.abs(Yb[row])) + absC @ W + C[q] @ (V * 0.5 * d[None, :])
+            keep = U > found * (1.0 + rtol)
+            pieces = [x for k in np.flatnonzero(keep) for x in ((a[k], 0.5 * (a[k] + b[k])), (0.5 * (a[k] + b[k]), b[k]))]
+            pieces = pieces[:4096]
+        return found, t_found
 
     def take_point(self, t: float, y: np.ndarray) -> None:
         """One sample of the current phase (no history) into the peaks and the normal-force
@@ -112,6 +186,11 @@ class PeakCapture:
                     break
                 seg = seg.closed()
                 m, r = seg.m, seg.m.red
+                if len(m.integ) and np.any(m.Ci[rows]):  # a channel with an integral: searched here
+                    val, tb = self.integral_peak_search(seg, int(rows[0]), lo, hi, best, rtol)
+                    if tb >= 0.0 and val > best:
+                        self.tracker.offer(int(rows[0]), seg.t0 + tb, val)
+                    continue
                 val, tb = peak_search(lo, hi, m.lam[r], seg.eta0[r], seg.b0[r], seg.b1[r],
                                       np.ascontiguousarray(m.Cm_red[rows]), np.ascontiguousarray(m.Du[rows]),
                                       np.ascontiguousarray(seg.off[rows]), seg.u0, seg.slope, best, -1.0, rtol, 0.0)

@@ -46,6 +46,7 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
         self._ssel: dict[tuple[int, ...], np.ndarray] = {}
         self._direct: dict[tuple[int, ...], tuple] = {}
         self._bounds: dict[tuple[int, ...], tuple] = {}
+        self._integral_terms: dict[tuple[int, ...], tuple] = {}  # :meth:`.peaks.PeakCapture.integral_terms`
         self._cand: tuple | None = None  # the compiled loop's candidate buffers
         #: reported quantities, bounded between samples: the refined channels, then the journal orbits
         self._qrows = np.array([i for i, o in enumerate(system.outputs) if o.refine], dtype=np.int64)
