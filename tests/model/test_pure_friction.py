@@ -350,3 +350,27 @@ def test_no_phase_of_a_sliding_pure_friction_run_is_defective():
                                           if j in sliding), (key, slip)
     rfbi = assemble(build_parts(load_config()), "rotor-rfbi-structure-rfbi", 92.0)
     assert not rfbi.integrates and len(rfbi.phase((1, 1)).integrated) == 0
+
+
+@pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")  # quad at its round-off on the fast modes
+def test_the_integral_phi_functions_are_the_integrals_of_the_modal_form():
+    """phi1, phi2, phi3 against quadrature (scipy's quad, to 1e-13, of Cauchy's repeated
+    integral of e^{lambda t}), on both sides of the series' limit and for the zero
+    eigenvalue; the largest relative error over them 1e-11."""
+    from scipy.integrate import quad
+
+    from rfbi_cli.solve.exact.modal import INTEGRAL_SERIES_LIMIT, phi_integrals
+
+    tau, worst = 0.02, 0.0
+    for r in (0.0, 1e-9, 1e-3, 0.5 * INTEGRAL_SERIES_LIMIT, 0.999 * INTEGRAL_SERIES_LIMIT,
+              1.001 * INTEGRAL_SERIES_LIMIT, 0.3, 2.0, 20.0):
+        for angle in (0.0, 0.7, 1.6, np.pi):
+            lam = complex(r * np.cos(angle), r * np.sin(angle)) / tau
+            got = phi_integrals(np.array([lam]), tau)
+            # Cauchy's repeated integral: phi_m(tau) = int_0^tau (tau - t)^(m-1) / (m-1)! e^(lambda t) dt
+            integrands = [lambda t, m=m: (tau - t) ** (m - 1) / (1, 1, 2)[m - 1] * np.exp(lam * t) for m in (1, 2, 3)]
+            for f, p in zip(integrands, got):
+                want = complex(quad(lambda t: f(t).real, 0, tau, epsabs=0, epsrel=1e-13)[0],
+                               quad(lambda t: f(t).imag, 0, tau, epsabs=0, epsrel=1e-13)[0])
+                worst = max(worst, abs(complex(p[0]) - want) / abs(want))
+    assert worst < 1e-11, worst

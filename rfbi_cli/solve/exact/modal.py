@@ -38,10 +38,12 @@ def phi_functions(lam: np.ndarray, tau: np.ndarray | float) -> tuple[np.ndarray,
     return e, p1, p2
 
 
-#: Below this |lambda tau| the integrals' phi functions (:func:`phi_integrals`) use their series.
-INTEGRAL_SERIES_LIMIT = 1.0
-#: Terms of that series: the first left out is below 1e-16 of the sum at |lambda tau| = 1.
-INTEGRAL_SERIES_TERMS = 18
+#: Below this |lambda tau| the integrals' phi functions (:func:`phi_integrals`) use their series
+#: (above it the closed form's cancellation costs at most 1e-12 of phi3, relative).
+INTEGRAL_SERIES_LIMIT = 0.1
+#: Terms of that series: the first left out is below 1e-17 of the sum at |lambda tau| = 0.1.
+INTEGRAL_SERIES_TERMS = 12
+_INVERSE_FACTORIALS = 1.0 / np.cumprod(np.concatenate([[1.0], np.arange(1.0, INTEGRAL_SERIES_TERMS + 4)]))
 
 
 def phi_integrals(lam: np.ndarray, tau: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -60,18 +62,18 @@ def phi_integrals(lam: np.ndarray, tau: np.ndarray | float) -> tuple[np.ndarray,
     lam, tau = np.broadcast_arrays(np.asarray(lam, dtype=complex), np.asarray(tau, dtype=float))
     z = lam * tau
     small = np.abs(z) < INTEGRAL_SERIES_LIMIT
-    zs = np.where(small, z, 0.0)
-    series = []
-    for m in (1, 2, 3):  # Horner: sum_k z^k / (k + m)!, k < INTEGRAL_SERIES_TERMS
-        acc = np.zeros_like(zs)
-        for k in range(INTEGRAL_SERIES_TERMS - 1, -1, -1):
-            acc = acc * zs + 1.0 / float(np.prod(np.arange(1, k + m + 1)))
-        series.append(acc * tau**m)
     e = np.exp(z)
     with np.errstate(divide="ignore", invalid="ignore"):
         L = np.where(small, 1.0, lam)
-        closed = ((e - 1) / L, (e - 1 - z) / L**2, (e - 1 - z - z * z / 2) / L**3)
-    return tuple(np.where(small, a, b) for a, b in zip(series, closed))
+        out = ((e - 1) / L, (e - 1 - z) / (L * L), (e - 1 - z - z * z / 2) / (L * L * L))
+    if small.any():
+        zs, ts = z[small], tau[small]
+        for m, p in zip((1, 2, 3), out):  # Horner: sum_k z^k / (k + m)!
+            acc = np.full(zs.shape, _INVERSE_FACTORIALS[INTEGRAL_SERIES_TERMS - 1 + m], dtype=complex)
+            for k in range(INTEGRAL_SERIES_TERMS - 2, -1, -1):
+                acc = acc * zs + _INVERSE_FACTORIALS[k + m]
+            p[small] = acc * ts**m
+    return out
 
 
 def conjugate_pairs(upper: np.ndarray, lower: np.ndarray) -> np.ndarray:
@@ -240,6 +242,15 @@ class ModalPhase:
         ``int_0^tau eta = phi1 eta0 + phi2 b0 + phi3 b1`` (:func:`phi_integrals`)."""
         r = self.red
         p1, p2, p3 = phi_integrals(self.lam[r][:, None], np.atleast_1d(tau)[None, :])
+        return (self.Vi_red @ (p1 * eta0[r][:, None] + p2 * b0[r][:, None] + p3 * b1[r][:, None])).real
+
+    def drift_grid(self, eta0: np.ndarray, b0: np.ndarray, b1: np.ndarray, h: float, n: int) -> np.ndarray:
+        """:meth:`drift` at the sub-grid times of :meth:`grid` (their phi factors cached)."""
+        key = ("integral", round(h, 12), n)
+        if key not in self.grids:
+            self.grids[key] = phi_integrals(self.lam[self.red][:, None], self.grid(h, n)[0][None, :])
+        p1, p2, p3 = self.grids[key]
+        r = self.red
         return (self.Vi_red @ (p1 * eta0[r][:, None] + p2 * b0[r][:, None] + p3 * b1[r][:, None])).real
 
     def expand(self, eta_red: np.ndarray) -> np.ndarray:

@@ -290,8 +290,9 @@ class ExactRun(CompiledMarch, EventHandling, PeakCapture, Run):
                 Y = m.outputs(eta, u0[:, None] + slope[:, None] * tau[None, :], off)
                 eta_red = eta[m.red]
                 eta_end = lambda: eta[:, -1]  # noqa: E731
-            D = self.drift(seg, tau)
-            if D is not None:  # the integrated DOFs' outputs: their values at the start plus the integral
+            D = None
+            if len(m.integ):  # the integrated DOFs' outputs: their values at the start plus the integral
+                D = m.drift_grid(eta0, b0, b1, h, n_sub) if t0 == t_k else self.drift(seg, tau)
                 Y = Y + m.Ci @ D
             tau_a, delta = subintervals(tau)
             W = weights(m.lam[m.red], np.column_stack([eta0[m.red], eta_red[:, :-1]]), b0[m.red], b1[m.red],
