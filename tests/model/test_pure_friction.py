@@ -105,19 +105,15 @@ def block_closed_form(t, ax, ay, mu):
                     switches += 1
                     times.append(t[k] + r0)
                     continue
-            if r_lin[1] is None:  # to the interval's end
-                if phase == 2:
-                    for x in np.roots([q1 / 2, q0, v]) if q1 != 0 else ([-v / q0] if q0 != 0 else []):
-                        if np.isreal(x) and 0 < x.real < rest:
-                            turns.append(abs(move(x.real, q0, q1)[0]))
-                if phase != 0:
-                    s, v = move(rest, q0, q1)
-                break
-            r, new = r_lin
-            if phase == 2:
+            r, new = r_lin if r_lin[1] is not None else (rest, None)
+            if phase == 2:  # free: s turns where s' (a quadratic) is zero
                 for x in np.roots([q1 / 2, q0, v]) if q1 != 0 else ([-v / q0] if q0 != 0 else []):
                     if np.isreal(x) and 0 < x.real < r:
                         turns.append(abs(move(x.real, q0, q1)[0]))
+            if new is None:  # to the interval's end
+                if phase != 0:
+                    s, v = move(rest, q0, q1)
+                break
             if phase != 0:
                 s, v = move(r, q0, q1)
             r0 += r
