@@ -57,7 +57,7 @@ def phi_integrals(lam: np.ndarray, tau: np.ndarray | float) -> tuple[np.ndarray,
     --------
     >>> p1, p2, p3 = phi_integrals(np.array([0j, -2.0 + 0j]), 0.5)
     >>> [round(float(x), 12) for x in p3.real]  # tau^3 / 6, and (e^-1 - 1 + 1 - 1/2) / -8
-    [0.020833333333, 0.016519819844]
+    [0.020833333333, 0.016515069854]
     """
     lam, tau = np.broadcast_arrays(np.asarray(lam, dtype=complex), np.asarray(tau, dtype=float))
     z = lam * tau
