@@ -126,7 +126,7 @@ class Modes:
 
 #: Eigenvalues below this modulus [rad/s] (periods above 6000 s) are the neutral modes of an
 #: isolator without restoring force (a pure-friction slider's double zero, split by round-off,
-#: a sliding EDF plate's centring pair: docs/model.md section 4.1); their real part is
+#: as a sliding EDF plate's bearing DOF: docs/model.md section 4.1); their real part is
 #: round-off and says nothing of stability. No RFBI system has one (its isolator modes are
 #: near 2 pi / T_b).
 NEUTRAL_RAD_S = 1e-3

@@ -19,7 +19,6 @@ from rfbi_cli.case.excitation import make_excitation
 from rfbi_cli.case.simulate import run_case
 from rfbi_cli.config import load_config
 from rfbi_cli.model.isolators import FREE, SLIP_NEG, SLIP_POS, STICK
-from rfbi_cli.model.isolators.edf import centring_bound
 from rfbi_cli.model.system import assemble
 from rfbi_cli.solve import METHODS, SolverOptions
 from rfbi_cli.units import G
@@ -78,12 +77,13 @@ EDF_BLOCK = ["period=1.0", "damping=0.1", "mu=0.1"]
 
 
 def test_edf_block_matches_the_series_law_with_horizontal_input():
-    """N = m g: the exact method against the block; the centring spring's bound added."""
+    """N = m g: the exact method against the block (to the reference's accuracy: 2e-7 of the
+    peak slip; measured 2e-8 and 5e-8 for the peak and the residual)."""
     case = block_row(both("edf", EDF_BLOCK) + [HARMONIC_X, NO_Y])
     m, iso = block_parts(case)
     ref = edf_reference(m, iso.stiffness, iso.damping, 0.1, case.ax, case.ay, 4.0)
     assert case.row["transitions_machine"] >= 6 and case.row["transitions_machine"] == ref["switches"]
-    tol = 1e-6 * ref["peak"] + centring_bound(ref["peak"], 4.0)
+    tol = 2e-7 * ref["peak"]
     assert abs(case.row["peak_slip_machine_m"] - ref["peak"]) <= tol
     assert abs(case.row["residual_slip_machine_m"] - ref["final"]) <= tol
 
@@ -97,7 +97,7 @@ def test_edf_block_with_vertical_input_takes_the_plate_at_mu_n_of_t():
     k_b, c_b = iso.stiffness, iso.damping
     ref = edf_reference(m, k_b, c_b, 0.1, case.ax, case.ay, 4.0)
     assert case.row["transitions_machine"] >= 6 and case.row["transitions_machine"] == ref["switches"]
-    tol = 1e-6 * ref["peak"] + centring_bound(ref["peak"], 4.0)
+    tol = 2e-7 * ref["peak"]
     assert abs(case.row["peak_slip_machine_m"] - ref["peak"]) <= tol
     assert abs(case.row["residual_slip_machine_m"] - ref["final"]) <= tol
     # the former law, written independently: static strength, damper across the bearing

@@ -37,11 +37,10 @@ The system moves the coordinate's outputs to ``z_s - v_w`` in these phases and k
 (:meth:`~rfbi_cli.model.system.CoupledSystem.carry_internal`); at a phase change the
 value passes between the held coordinate and the slot's velocity
 (:meth:`~rfbi_cli.model.system.CoupledSystem.switch_internal`). In the sliding phases s
-has no spring or damper: a centring spring of period 1e5 s (:data:`CENTRING_PERIOD`,
-:func:`centring_bound`) keeps the state matrix diagonalisable. (The pure-friction slider
-has none: its slip is an integral of the exact method, docs/model.md. The EDF's bearing
-DOF does not move monotonically while its plate slides, so that form's peak of s between
-samples would need a bound of its own: not done.)
+has no spring or damper: as a pure-friction slider's, its slip is then an integrated DOF of
+the exact method (no force depends on it; docs/model.md, "Pure friction without a spring"),
+not monotone (s' is not a switching function of these phases), so its peak between samples
+is bounded and searched.
 
 ``c_b = 0`` (``damping: 0``) is refused: the plate's law then ties ``p = s - sgn mu N / k_b``
 and its stop ``p' = 0`` involves the jerk of N. With ``mu -> infinity`` the plate never
@@ -59,26 +58,6 @@ import numpy as np
 
 from .base import FREE, PHASE_NAMES, SLIP_NEG, SLIP_POS, SLIPS, STICK, NeededForce, linearised
 from .rfbi import MARGIN, add_friction_terms, near_limit, slip_direction
-
-#: Period of the centring spring on the bearing's DOF while its plate slides [s].
-CENTRING_PERIOD = 1e5
-
-
-def centring_bound(max_slip: float, duration: float) -> float:
-    """The largest change of a slip the centring spring can cause: ``omega_c^2 max|s| T^2 / 2`` [m].
-
-    Examples
-    --------
-    >>> f"{centring_bound(0.1, 20.0):.1e}"
-    '7.9e-08'
-    """
-    omega = 2.0 * np.pi / CENTRING_PERIOD
-    return 0.5 * omega**2 * max_slip * duration**2
-
-
-def centring_stiffness(mass: float) -> float:
-    """``k_c = M (2 pi / T_c)^2`` [N/m] of the centring spring for a carried mass ``mass``."""
-    return mass * (2.0 * np.pi / CENTRING_PERIOD) ** 2
 
 
 @dataclass(frozen=True)
@@ -162,12 +141,12 @@ class EDF:
                      K: np.ndarray | None = None, C: np.ndarray | None = None, internal: int | None = None) -> None:
         """Stuck: nothing (the elastomer's k_b and c_b on s, the held p's load through K).
         Sliding (free: without the friction terms): on s the elastomer is replaced by
-        ``F = sgn mu N`` (the RFBI's friction terms, the centring spring); on the slot ``Q``
+        ``F = sgn mu N`` (the RFBI's friction terms, no spring); on the slot ``Q``
         (``Q' = e = s - p``), ``c_b Q'' + k_b Q' = sgn mu N``."""
         if phase == STICK:
             return
         w, kb, cb = internal, self.stiffness, self.damping
-        K[row, row] = centring_stiffness(self.carried_mass)
+        K[row, row] = 0.0
         K[row, w] = K[w, w] = K[w, row] = 0.0
         C[row, row] -= cb
         C[w, w] = kb
