@@ -370,3 +370,21 @@ def test_the_integral_phi_functions_are_the_integrals_of_the_modal_form():
                                quad(lambda t: f(t).imag, 0, tau, epsabs=0, epsrel=1e-13)[0])
                 worst = max(worst, abs(complex(p[0]) - want) / abs(want))
     assert worst < 1e-11, worst
+
+
+def test_on_the_full_model_the_slider_is_the_limit_of_weak_springs_and_the_former_one_was_not():
+    """El Centro (20 s), T_s = 0.5 s, the building on pure friction (mu = 0.1): the RFBI with no
+    damper and a spring of period 1e4 s is within that spring's bound (omega^2 max|s| T^2 / 2)
+    of the slider. The former centring spring (1e5 s) and a weaker one (1e6 s) are not within
+    theirs, and further off the weaker the spring: the near-defective pair's conditioning,
+    not the spring's force (the former law's error, 6.5e-5 m here, docs/model.md)."""
+    base = ["building.period=0.5", "isolators.building.mu=0.1"]
+    conf = ["rotor-structure-rfbi"]
+    pf = run_case(load_config(sets=base + ["isolators.building.type=pure_friction"]), conf)[0].row
+    off = {}
+    for period in (1e4, 1e5, 1e6):
+        row = run_case(load_config(sets=base + [f"isolators.building.period={period}", "isolators.building.damping=0"]), conf)[0].row
+        bound = 0.5 * (2 * np.pi / period) ** 2 * pf["peak_slip_building_m"] * 20.0**2
+        off[period] = (abs(row["peak_slip_building_m"] - pf["peak_slip_building_m"]), bound)
+    assert off[1e4][0] <= off[1e4][1], off
+    assert off[1e5][0] > 100 * off[1e5][1] and off[1e6][0] > off[1e5][0], off
