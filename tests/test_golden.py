@@ -82,7 +82,8 @@ def _numbers_digest() -> str:
 #: The golden numbers of each model revision (rfbi_cli.study.ids.MODEL_REVISION).
 GOLDEN_NUMBERS = {2: "837965da1de8d8d3502748853ea75e453a1dc4618bf03e4fb7be89c4726d13ad", 3: "e0e588f71ac024c8b02a895e29adc75446391a26fa7fc03a3a02f324e81a8871",
                   4: "35a0fa0f07461f8648808e546c0eb5ab44921db6a7281a68676ca06fdd1a8ada",
-                  5: "36c8d5ca5cf8f8663118f3931e6880f3b632c6f2259b571c1b1871f0e2bbda2a"}
+                  5: "36c8d5ca5cf8f8663118f3931e6880f3b632c6f2259b571c1b1871f0e2bbda2a",
+                  6: "36c8d5ca5cf8f8663118f3931e6880f3b632c6f2259b571c1b1871f0e2bbda2a"}  # RFBI rows as at 5
 
 
 def test_the_golden_numbers_belong_to_the_model_revision():

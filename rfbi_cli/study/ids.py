@@ -25,9 +25,12 @@ from ..model.system import CONFIGURATIONS, ISOLATOR_NAMES
 #: slides change); 5: the bounds checked first at 2 points per input interval
 #: (``solver.check_points``, ``solver.substeps`` now the history's alone) and the least normal
 #: forces searched between samples like the peaks (peaks within 1e-9 of revision 4, the same
-#: events; the least normal forces up to 6e-4 lower). ``tests/test_golden.py``
+#: events; the least normal forces up to 6e-4 lower); 6: pure friction (and the EDF's sliding plate,
+#: a lead-rubber bearing yielding with neither spring nor damper) without a centring spring, the
+#: slip integrated in closed form (pure-friction slips up to 1.3e-3 relative, residuals up to 4%;
+#: RFBI rows unchanged). ``tests/test_golden.py``
 #: pins the golden table's numbers to this revision: new numbers need a new revision.
-MODEL_REVISION = 5
+MODEL_REVISION = 6
 
 
 def case_id(case: dict[str, Any]) -> str:

@@ -37,8 +37,10 @@ The system moves the coordinate's outputs to ``z_s - v_w`` in these phases and k
 (:meth:`~rfbi_cli.model.system.CoupledSystem.carry_internal`); at a phase change the
 value passes between the held coordinate and the slot's velocity
 (:meth:`~rfbi_cli.model.system.CoupledSystem.switch_internal`). In the sliding phases s
-has no spring or damper: the pure-friction slider's centring spring of period 1e5 s
-(:mod:`.pure_friction`, its bound) keeps the state matrix diagonalisable.
+has no spring or damper: as a pure-friction slider's, its slip is then an integrated DOF of
+the exact method (no force depends on it; docs/model.md, "Pure friction without a spring"),
+not monotone (s' is not a switching function of these phases), so its peak between samples
+is bounded and searched.
 
 ``c_b = 0`` (``damping: 0``) is refused: the plate's law then ties ``p = s - sgn mu N / k_b``
 and its stop ``p' = 0`` involves the jerk of N. With ``mu -> infinity`` the plate never
@@ -55,7 +57,6 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .base import FREE, PHASE_NAMES, SLIP_NEG, SLIP_POS, SLIPS, STICK, NeededForce, linearised
-from .pure_friction import centring_stiffness
 from .rfbi import MARGIN, add_friction_terms, near_limit, slip_direction
 
 
@@ -140,12 +141,12 @@ class EDF:
                      K: np.ndarray | None = None, C: np.ndarray | None = None, internal: int | None = None) -> None:
         """Stuck: nothing (the elastomer's k_b and c_b on s, the held p's load through K).
         Sliding (free: without the friction terms): on s the elastomer is replaced by
-        ``F = sgn mu N`` (the RFBI's friction terms, the centring spring); on the slot ``Q``
+        ``F = sgn mu N`` (the RFBI's friction terms, no spring); on the slot ``Q``
         (``Q' = e = s - p``), ``c_b Q'' + k_b Q' = sgn mu N``."""
         if phase == STICK:
             return
         w, kb, cb = internal, self.stiffness, self.damping
-        K[row, row] = centring_stiffness(self.carried_mass)
+        K[row, row] = 0.0
         K[row, w] = K[w, w] = K[w, row] = 0.0
         C[row, row] -= cb
         C[w, w] = kb
