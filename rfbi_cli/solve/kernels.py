@@ -90,6 +90,7 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
     n_sw = Ssel.shape[0]
     n_ch = qrows.shape[0]
     n_j = jx.shape[0]
+    n_q = n_ch + n_j + normal_idx.shape[0]  # the quantities with candidates (:func:`_candidates`)
     n_b = absB.shape[0]
     cap = cand_u.shape[0]
     er = np.empty(m)
@@ -142,10 +143,10 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
             stop[0] = t0 if k == k0 else t[k]
             _store(eta, er, ei)
             return IRREGULAR, k
-        if ncand[0] + n_sub * (n_ch + n_j) > cap:
+        if ncand[0] + n_sub * n_q > cap:
             ncand[0] = _compact(cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u, cand_eta, ncand[0], peak,
                                 jpeak, qrows, min_normal)
-            if ncand[0] + n_sub * (n_ch + n_j) > cap:
+            if ncand[0] + n_sub * n_q > cap:
                 _store(eta, er, ei)
                 return DONE, k
         ts = t0 if k == k0 else t[k]
@@ -399,6 +400,8 @@ def _candidates(k, ts, ta, tb, yp, y, w, wsum, qrows, jx, jy, normal_idx, absB, 
             if ub <= jpeak[qq]:
                 continue
         nc = ncand[0]
+        if nc >= cand_u.shape[0]:  # the caller leaves room for an interval's candidates: never here
+            raise IndexError("the candidate buffer is full")
         cand_q[nc], cand_k[nc], cand_ts[nc] = q, k, ts
         cand_lo[nc], cand_hi[nc], cand_u[nc] = ta, tb, ub
         for i in range(m):
