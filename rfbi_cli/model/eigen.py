@@ -186,13 +186,17 @@ def linear_max_real(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> float:
     :func:`modes_at` bit for bit, without what else a mode needs (whirl, energy shares,
     sorting: half of :func:`modes_at`'s cost).
 
-    numpy's ``eig``, whose eigenvectors are dropped, and not ``eigvals``: LAPACK's
+    numpy's ``eig``'s eigenvalues, and not ``eigvals``: LAPACK's
     eigenvalues-only path reorders the QR iteration's work, and on the coupled systems the
     least-damped rotor mode (|lambda| ~ 1e3, real part ~ -0.08 1/s) is ill-conditioned
     enough that the two differ by up to 5e-7 relative (1.6e-8 1/s) in its real part: within
     what the number means, but not the value the eigen analysis and the result tables hold.
+    The eigenvalues are ``eig``'s without its eigenvectors' cost
+    (:func:`~rfbi_cli.model.eig_values.eig_eigenvalues`: 3.6 ms instead of 5.2 at 130 x 130).
     """
-    lam = np.linalg.eig(state_matrix(M, C, K)).eigenvalues
+    from .eig_values import eig_eigenvalues
+
+    lam = eig_eigenvalues(state_matrix(M, C, K))
     return growth_rate(lam[lam.imag > -OVERDAMPED_TOL])
 
 
