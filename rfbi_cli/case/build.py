@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import MutableMapping
 
 from ..config import Config, n_nodes, resolve_node
+from ..digest import canonical
 from ..model.rotor import BEARING_TYPES, Disk, Rotor, ShaftElement
 
 
@@ -36,11 +38,31 @@ def build_rotor(cfg: Config) -> Rotor:
     return Rotor(elements, disks, bearings, m.bearing_stiffness_scale, m.bearing_damping_scale)
 
 
-def build_parts(cfg: Config) -> "Parts":
+#: How many rotors a rotor cache (:func:`cached_rotor`) keeps.
+ROTOR_CACHE_SIZE = 8
+
+
+def cached_rotor(cfg: Config, rotors: "MutableMapping[str, Rotor] | None") -> Rotor:
+    """:func:`build_rotor` of ``cfg``, kept in ``rotors`` (a mapping owned by the caller: a
+    sweep's worker) by the canonical JSON of the ``machine`` section, all it reads; a rotor
+    kept there carries its assembled matrices (read-only) to the next case on it."""
+    if rotors is None:
+        return build_rotor(cfg)
+    key = canonical(cfg.machine.model_dump(mode="json"))
+    rotor = rotors.get(key)
+    if rotor is None:
+        rotor = rotors[key] = build_rotor(cfg)
+        while len(rotors) > ROTOR_CACHE_SIZE:  # the oldest first
+            rotors.pop(next(iter(rotors)))
+    return rotor
+
+
+def build_parts(cfg: Config, rotors: "MutableMapping[str, Rotor] | None" = None) -> "Parts":
     """Machine, building and isolators of ``cfg`` (docs/model.md sections 3, 4, 10).
 
     Masses follow the paper's ratios to the machine's mass m_R: floors m_i, building mat
     m_bs, machine mat m_bR. The storey stiffness gives the bare building the period T_s.
+    ``rotors``: a rotor cache (:func:`cached_rotor`), None to build the rotor afresh.
 
     Examples
     --------
@@ -53,11 +75,11 @@ def build_parts(cfg: Config) -> "Parts":
     from ..model.system import Parts
 
     m = cfg.machine
-    rotor = build_rotor(cfg) if m.type == "rotor" else None
+    rotor = cached_rotor(cfg, rotors) if m.type == "rotor" else None
     if rotor is not None:
         m_R = rotor.mass
     else:
-        m_R = m.rigid_mass if m.rigid_mass is not None else build_rotor(cfg).mass
+        m_R = m.rigid_mass if m.rigid_mass is not None else cached_rotor(cfg, rotors).mass
     b, iso = cfg.building, cfg.isolators
     floor_ratio, base_ratio = b.floor_mass_ratio, b.base_mass_ratio
     if b.total_mass_ratio is not None:  # the paper's Figure 6: m_i = m_bs, their sum given

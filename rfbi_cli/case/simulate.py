@@ -61,12 +61,14 @@ def _basis_key(cfg: Config) -> str:
 
 
 def coupled_system(parts: Parts, configuration: str, omega: float, rotor_modes: int | str,
-                   basis_cache: "MutableMapping | None" = None, basis_key: str = "") -> CoupledSystem:
+                   basis_cache: "MutableMapping | None" = None, basis_key: str = "",
+                   full: CoupledSystem | None = None) -> CoupledSystem:
     """The coupled system a run integrates: the full one of :func:`~rfbi_cli.model.system.assemble`,
     or, for ``rotor_modes`` = k below the rotor's DOF count, its projection on the reduced
     rotor basis (:mod:`rfbi_cli.model.reduction`). The basis is computed once per
-    ``basis_key`` in ``basis_cache`` (a rotor and its speed)."""
-    full = assemble(parts, configuration, omega)
+    ``basis_key`` in ``basis_cache`` (a rotor and its speed). ``full``: the full system when
+    the caller has assembled it already."""
+    full = full if full is not None else assemble(parts, configuration, omega)
     rotor = parts.rotor
     if rotor_modes == "full" or rotor is None or int(rotor_modes) >= rotor.n_dof:
         return full
@@ -84,7 +86,7 @@ STABILITY_CACHE_SIZE = 4096
 
 
 def linear_stability(parts: Parts, configuration: str, omega: float,
-                     cache: "MutableMapping[str, float] | None" = None) -> dict:
+                     cache: "MutableMapping[str, float] | None" = None, full: CoupledSystem | None = None) -> dict:
     """Whether the linearised coupled system is stable at the operating speed ``omega``
     [rad/s] (docs/model.md section 9): the largest real part of its eigenvalues over every
     linearisation of its isolators (``stick``, ``slide+``, ``slide-``, ``free``; one when it
@@ -98,6 +100,7 @@ def linear_stability(parts: Parts, configuration: str, omega: float,
     all it depends on: cases that differ only in what those do not hold share it (the
     ``stick`` and ``free`` linearisations of every friction coefficient, ``stick`` of every
     configuration and ``fixed``; a sliding one carries ``mu`` in its mass row and is its own).
+    ``full``: the full system of ``configuration`` at ``omega`` when the caller has assembled it.
     """
     from ..digest import arrays_digest
     from ..model.eigen import linear_max_real
@@ -106,7 +109,7 @@ def linear_stability(parts: Parts, configuration: str, omega: float,
 
     if parts.rotor is None:
         return {"linear_stable": False, "linear_max_real_1_s": np.nan, "linear_linearisation": ""}
-    full = assemble(parts, configuration, omega)
+    full = full if full is not None else assemble(parts, configuration, omega)
     sliding = any(iso.switching for iso in full.isolators)
     worst, which = -np.inf, ""
     for lin in (LINEARISATIONS if sliding else ("slide+",)):
@@ -214,13 +217,17 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
              system_cache: "MutableMapping | None" = None,
              phase_cache: "MutableMapping | None" = None,
              stability_cache: "MutableMapping | None" = None,
-             stability_beside: bool = False) -> list[CaseResult]:
+             stability_beside: bool = False,
+             basis_cache: "MutableMapping | None" = None,
+             rotor_cache: "MutableMapping | None" = None) -> list[CaseResult]:
     """Run every configuration of one case and return their peaks.
 
     ``system_cache`` (a mapping owned by the caller, e.g. a sweep's worker) keeps the
     coupled systems, with their per-phase decompositions, of cases whose machine,
     building, isolators and speed are the same (a sweep over the record's scale, say);
-    the rotor basis of ``solver.rotor_modes`` is kept there too (:func:`coupled_system`);
+    the rotor basis of ``solver.rotor_modes`` is kept there too (:func:`coupled_system`),
+    or in ``basis_cache`` when given (a worker's, so that its systems do not push its bases
+    out); ``rotor_cache`` keeps the rotors built, with their matrices (:func:`~.build.cached_rotor`);
     ``phase_cache`` lends the exact integrator the decomposition of any phase it has met
     with the same matrices in another case; ``stability_cache`` keeps the linear stability
     of every linearised system met (:func:`linear_stability`; without one, the
@@ -232,7 +239,7 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
         if c not in CONFIGURATIONS:
             raise InputError(f"expected one of {', '.join(CONFIGURATIONS)}, got {c!r}", param="configuration")
     exc = excitation if excitation is not None else make_excitation(cfg, base_dir)
-    parts = parts if parts is not None else build_parts(cfg)
+    parts = parts if parts is not None else build_parts(cfg, rotor_cache)
     opts = solver_options(cfg, history)
     if time_limit is not None:
         from dataclasses import replace
@@ -243,24 +250,25 @@ def run_case(cfg: Config, configurations: Sequence[str] = tuple(CONFIGURATIONS),
         method.shared_phases = phase_cache
     omega = rpm_to_rad_s(cfg.machine.speed_rpm)
     # the rotor basis, once per rotor and speed: kept with the systems when the caller keeps them
-    bases = system_cache if system_cache is not None else {}
+    bases = basis_cache if basis_cache is not None else system_cache if system_cache is not None else {}
     cache = stability_cache if stability_cache is not None else {}
     out = []
     with one_blas_thread(), _beside(stability_beside) as pool:
         pending = {c: pool.submit(linear_stability, parts, c, omega, cache) for c in configurations} if pool else {}
         for conf in configurations:
-            system = None
+            system = full = None
             if system_cache is not None:
                 key = _system_key(cfg, conf)
                 system = system_cache.get(key)
             if system is None:
-                system = coupled_system(parts, conf, omega, cfg.solver.rotor_modes, bases, _basis_key(cfg))
+                full = assemble(parts, conf, omega)  # integrated (or reduced) and linearised
+                system = coupled_system(parts, conf, omega, cfg.solver.rotor_modes, bases, _basis_key(cfg), full)
                 if system_cache is not None:
                     system_cache[key] = system
             t0 = time.perf_counter()
             res = method.solve(system, exc)
             wall = time.perf_counter() - t0
-            stability = pending[conf].result() if pool else linear_stability(parts, conf, omega, cache)
+            stability = pending[conf].result() if pool else linear_stability(parts, conf, omega, cache, full)
             out.append(CaseResult(conf, peaks_row(res, system, cfg, wall, stability), res, system))
     return out
 

@@ -46,9 +46,14 @@ class UnitTask:
 
 #: Coupled systems (with their phase decompositions) this process has built, by what
 #: they depend on (the machine, building, isolators and ``solver.rotor_modes``): cases that
-#: share them share a system; the rotor bases, by machine and ``solver.rotor_modes``, are kept
-#: here too (:func:`rfbi_cli.case.simulate.coupled_system`).
+#: share them share a system (the 16 most recently built).
 _SYSTEMS: dict = {}
+#: The rotor bases, by machine (its speed included) and ``solver.rotor_modes``
+#: (:func:`rfbi_cli.case.simulate.coupled_system`): once per rotor and speed, whatever the
+#: systems built since.
+_BASES: dict = {}
+#: The rotors, with their assembled matrices, by machine section (:func:`rfbi_cli.case.build.cached_rotor`).
+_ROTORS: dict = {}
 #: Phase decompositions by the phase's matrices (shared across cases that differ elsewhere).
 _PHASES: dict = {}
 #: The largest real part of every linearised system met, by its matrices
@@ -124,9 +129,10 @@ def run_unit(task: UnitTask) -> dict[str, Any]:
         history = task.history_path is not None or task.spectra is not None
         cases = run_case(cfg, [task.configuration], history=history, excitation=exc,
                          time_limit=task.time_limit, system_cache=_SYSTEMS, phase_cache=_PHASES,
-                         stability_cache=_STABILITY)
-        while len(_SYSTEMS) > 16:  # least recently added first
-            _SYSTEMS.pop(next(iter(_SYSTEMS)))
+                         stability_cache=_STABILITY, basis_cache=_BASES, rotor_cache=_ROTORS)
+        for cache, size in ((_SYSTEMS, 16), (_BASES, 16)):
+            while len(cache) > size:  # least recently added first
+                cache.pop(next(iter(cache)))
         row = cases[0].row
         if task.spectra is not None and row["status"] == "ok":  # a run that did not end ok has none
             from ..case.floor_spectra import floor_spectra

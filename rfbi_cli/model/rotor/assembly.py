@@ -31,6 +31,13 @@ def dof(node: int, component: int) -> int:
     return 4 * node + component
 
 
+def _read_only(a: np.ndarray) -> np.ndarray:
+    """``a``, no longer writeable: a rotor's cached matrices are shared by every system built
+    on it (a sweep's worker keeps its rotors across cases), so none may change them."""
+    a.flags.writeable = False
+    return a
+
+
 @dataclass(frozen=True)
 class Rotor:
     """A flexible rotor: shaft elements in series, rigid disks, bearings.
@@ -70,7 +77,7 @@ class Rotor:
     @cached_property
     def node_z(self) -> np.ndarray:
         """Axial position of every node [m], node 0 at z = 0."""
-        return np.concatenate([[0.0], np.cumsum([e.length for e in self.elements])])
+        return _read_only(np.concatenate([[0.0], np.cumsum([e.length for e in self.elements])]))
 
     def _assemble(self, per_element: str, per_disk: str | None) -> np.ndarray:
         out = np.zeros((self.n_dof, self.n_dof))
@@ -84,17 +91,17 @@ class Rotor:
     @cached_property
     def mass_matrix(self) -> np.ndarray:
         """M^R [kg, kg m, kg m^2], symmetric positive definite."""
-        return self._assemble("mass_matrix", "mass_matrix")
+        return _read_only(self._assemble("mass_matrix", "mass_matrix"))
 
     @cached_property
     def gyroscopic(self) -> np.ndarray:
         """G, skew-symmetric, per unit spin speed: the damping-like term is Omega G."""
-        return self._assemble("gyroscopic", "gyroscopic")
+        return _read_only(self._assemble("gyroscopic", "gyroscopic"))
 
     @cached_property
     def shaft_stiffness(self) -> np.ndarray:
         """K_shaft [N/m, N, N m], symmetric positive semidefinite (rigid-body modes free)."""
-        return self._assemble("stiffness", None)
+        return _read_only(self._assemble("stiffness", None))
 
     def bearing_matrices(self, omega: float) -> tuple[np.ndarray, np.ndarray]:
         """K_b and C_b of every bearing at ``omega`` [rad/s], scaled, as n_dof x n_dof."""
@@ -117,14 +124,14 @@ class Rotor:
         """Rigid translation along x: 1 on every ux DOF."""
         r = np.zeros(self.n_dof)
         r[UX::4] = 1.0
-        return r
+        return _read_only(r)
 
     @cached_property
     def r_y(self) -> np.ndarray:
         """Rigid translation along y: 1 on every uy DOF."""
         r = np.zeros(self.n_dof)
         r[UY::4] = 1.0
-        return r
+        return _read_only(r)
 
     @property
     def mass(self) -> float:
