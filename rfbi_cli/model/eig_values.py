@@ -85,11 +85,14 @@ def _ptr(a: np.ndarray) -> ctypes.c_void_p:
 
 
 def _find() -> _Lapack | None:
-    """numpy's LAPACK (the shared library its wheel carries beside the package), or None."""
+    """numpy's LAPACK (the shared library its wheel carries beside the package), or None
+    (elsewhere: another build of numpy, another platform's wheel)."""
     import numpy.linalg  # noqa: F401 - loads the library numpy links
 
     here = os.path.dirname(np.__file__)
-    for path in sorted(glob.glob(os.path.join(here + ".libs", "libscipy_openblas64_*.so*"))):
+    paths = glob.glob(os.path.join(here + ".libs", "libscipy_openblas64_*.so*"))  # Linux wheels
+    paths += glob.glob(os.path.join(here, ".dylibs", "libscipy_openblas64_*.dylib"))  # macOS wheels
+    for path in sorted(paths):
         try:
             return _Lapack(ctypes.CDLL(path))
         except (OSError, AttributeError):
