@@ -106,8 +106,9 @@ _STATE: "_Lapack | bool | None" = None
 
 
 def _usable(a: np.ndarray) -> bool:
-    """Whether ``a`` is a matrix ``dgeev`` takes as it is (finite, square, not scaled)."""
-    if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] == 0 or not np.isrealobj(a):
+    """Whether ``a`` is a matrix ``dgeev`` takes as it is (float64, finite, square, not scaled;
+    numpy's ``eig`` of another type computes and returns in another precision)."""
+    if a.dtype != np.float64 or a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] == 0:
         return False
     big = float(np.abs(a).max())
     return bool(np.isfinite(big)) and (big == 0.0 or _SMALL <= big <= 1.0 / _SMALL)

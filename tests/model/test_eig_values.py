@@ -78,11 +78,12 @@ def test_the_eigenvalues_are_eigs_bit_for_bit(matrices):
 
 
 def test_what_dgeev_would_scale_or_refuse_is_eigs_own(monkeypatch):
-    """A matrix whose norm dgeev scales is eig's computation; a non-finite one raises as eig does."""
+    """A matrix whose norm dgeev scales, or of another type than float64, is eig's computation;
+    a non-finite one raises as eig does."""
     a = np.random.default_rng(1).standard_normal((6, 6))
     called = []
     monkeypatch.setattr(eig_values._Lapack, "eigenvalues", lambda self, m: called.append(m) or None)
-    for m in (a * 1e-150, a * 1e150):
+    for m in (a * 1e-150, a * 1e150, a.astype(np.float32), np.arange(9).reshape(3, 3)):
         assert same_bits(eig_eigenvalues(m), np.linalg.eig(m).eigenvalues)
     bad = a.copy()
     bad[0, 0] = np.nan
