@@ -77,7 +77,9 @@ class _Lapack:
             return None
         if not wi.any():  # numpy's eig: real eigenvalues as a real array
             return wr
-        return wr + 1j * wi
+        w = np.empty(n, dtype=complex)  # the parts copied as they are (wr + 1j * wi could turn a -0.0)
+        w.real, w.imag = wr, wi
+        return w
 
 
 def _ptr(a: np.ndarray) -> ctypes.c_void_p:

@@ -49,7 +49,7 @@ def coupled_state_matrices():
 def other_matrices():
     """Dense nonsymmetric matrices of every size up to past LAPACK's small-matrix crossover
     (75), symmetric ones (real eigenvalues), badly scaled ones (balancing scales them), block
-    triangular ones (balancing isolates eigenvalues), a defective one, zeros."""
+    triangular ones (balancing isolates eigenvalues), a defective one, zeros, signed zeros."""
     rng = np.random.default_rng(12)
     for n in (1, 2, 3, 5, 10, 40, 74, 75, 76, 100, 129, 130, 131, 200):
         a = rng.standard_normal((n, n))
@@ -62,6 +62,9 @@ def other_matrices():
         yield t
     yield np.array([[1.0, 1.0], [0.0, 1.0]])
     yield np.zeros((4, 4))
+    # eigenvalues with a real part of -0.0 (a complex pair, a real one beside a pair): eig's signed zeros
+    yield np.array([[-0.0, -1.0], [1.0, -0.0]])
+    yield np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -0.0]])
 
 
 @pytest.mark.parametrize("matrices", [coupled_state_matrices, other_matrices])
