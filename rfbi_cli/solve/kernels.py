@@ -129,7 +129,7 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
         for i in range(m):
             CTr[i, o] = Cmr[o, i]
             CTi[i, o] = Cmi[o, i]
-    uu = np.empty(3)  # the segment's inputs at its start and their slope, for the searches
+    uu = np.empty(3)  # the segment's inputs at its start and their slope, for the searches (per segment)
     ss = np.empty(3)
     ue = np.empty(3)
     So = np.empty(n_sw)
@@ -157,6 +157,7 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
         if partial:
             u0x += sx * (ts - t[k])
             u0y += sy * (ts - t[k])
+        uu[0], uu[1], uu[2], ss[0], ss[1], ss[2] = u0x, u0y, 1.0, sx, sy, 0.0
         for i in range(m):
             cc0 = Bm[i, 0] * u0x + Bm[i, 1] * u0y + Bm[i, 2]
             cc1 = Bm[i, 0] * sx + Bm[i, 1] * sy
@@ -240,7 +241,6 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                         c0[i] = complex(b0r[i], b0i[i])
                         c1[i] = complex(b1r[i], b1i[i])
                     stored = True
-                uu[0], uu[1], uu[2], ss[0], ss[1], ss[2] = u0x, u0y, 1.0, sx, sy, 0.0
                 found, flo, fhi = first_negative(ta, tau, gp[r], acc, lam, e0, c0, c1, Sm[r], Su[r], So[r], absS[r],
                                                  uu, ss, xtol, floor[r])
                 if not found:
@@ -262,7 +262,6 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
                 stop[3] = best_lo
                 stop[4] = best_hi
                 # the event located (:func:`locate_root`), its left limit: ``ev_eta``, ``ev_y``
-                uu[0], uu[1], uu[2], ss[0], ss[1], ss[2] = u0x, u0y, 1.0, sx, sy, 0.0
                 tau_e = locate_root(best_lo, best_hi, xtol, lam, e0, c0, c1, Sm[best_row], Su[best_row],
                                     So[best_row], uu, ss)
                 stop[5] = tau_e
@@ -847,6 +846,13 @@ def _value(x, eta, Cr, du, off, u0, slope, signed):  # pragma: no cover - compil
 
 
 @njit(cache=True, nogil=True)
+def search_level(best, rtol, signed):  # pragma: no cover - compiled
+    """What a bound must exceed to be searched against the best value found: ``best`` and
+    ``rtol`` of it (``best + rtol |best|`` for a signed value, which may be negative)."""
+    return best + rtol * abs(best) if signed else best * (1.0 + rtol)
+
+
+@njit(cache=True, nogil=True)
 def peak_search(lo, hi, lam, e0, c0, c1, Cr, du, off, u0, slope, best, t_best, rtol, atol,
                 signed=False):  # pragma: no cover
     """The largest value of a reported quantity in ``[lo, hi]`` of a segment, rigorously.
@@ -893,7 +899,7 @@ def peak_search(lo, hi, lam, e0, c0, c1, Cr, du, off, u0, slope, best, t_best, r
             for i in range(m):
                 bnd += absC[r, i] * d2[i]
             b2 += bnd * bnd
-        if max(fa, fb) + np.sqrt(b2) <= (best + rtol * abs(best) if signed else best * (1.0 + rtol)) + atol:
+        if max(fa, fb) + np.sqrt(b2) <= search_level(best, rtol, signed) + atol:
             continue
         mid = pa + 0.5 * d
         if not (pa < mid < pb) or n + 2 > depth:

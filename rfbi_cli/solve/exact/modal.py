@@ -213,8 +213,7 @@ class ModalPhase:
         self.V_red = np.ascontiguousarray(self.V[:, self.red] * w[None, :])
         self.Cm_red_im = np.ascontiguousarray(self.Cm_red.imag)
         self.Bm_red = np.ascontiguousarray(self.Bm[self.red])
-        pos = self.free if self.pos is None else self.pos
-        rows = len(pos) + np.searchsorted(self.free, self.integ)  # the integrated DOFs' velocities in x
+        rows = len(self.positions) + np.searchsorted(self.free, self.integ)  # the integrated DOFs' velocities in x
         self.Vi_red = np.ascontiguousarray(self.V_red[rows])
 
     def with_load(self, acc: np.ndarray) -> "ModalPhase":
@@ -240,16 +239,19 @@ class ModalPhase:
         """How far each integrated DOF has moved since the segment's start (integrated DOFs x
         len(tau)): ``Re(V_v int_0^tau eta)`` on the reduced modes, with
         ``int_0^tau eta = phi1 eta0 + phi2 b0 + phi3 b1`` (:func:`phi_integrals`)."""
-        r = self.red
-        p1, p2, p3 = phi_integrals(self.lam[r][:, None], np.atleast_1d(tau)[None, :])
-        return (self.Vi_red @ (p1 * eta0[r][:, None] + p2 * b0[r][:, None] + p3 * b1[r][:, None])).real
+        return self._drift(phi_integrals(self.lam[self.red][:, None], np.atleast_1d(tau)[None, :]), eta0, b0, b1)
 
     def drift_grid(self, eta0: np.ndarray, b0: np.ndarray, b1: np.ndarray, h: float, n: int) -> np.ndarray:
         """:meth:`drift` at the sub-grid times of :meth:`grid` (their phi factors cached)."""
         key = ("integral", round(h, 12), n)
         if key not in self.grids:
             self.grids[key] = phi_integrals(self.lam[self.red][:, None], self.grid(h, n)[0][None, :])
-        p1, p2, p3 = self.grids[key]
+        return self._drift(self.grids[key], eta0, b0, b1)
+
+    def _drift(self, phis: tuple, eta0: np.ndarray, b0: np.ndarray, b1: np.ndarray) -> np.ndarray:
+        """``Re(V_v (phi1 eta0 + phi2 b0 + phi3 b1))`` on the reduced modes, from the integrals'
+        phi factors ``phis`` (reduced modes x times)."""
+        p1, p2, p3 = phis
         r = self.red
         return (self.Vi_red @ (p1 * eta0[r][:, None] + p2 * b0[r][:, None] + p3 * b1[r][:, None])).real
 

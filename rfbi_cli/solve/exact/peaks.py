@@ -184,7 +184,7 @@ class PeakCapture:
         """Every reported peak to the true maximum within ``tolerance`` (relative): the
         candidates searched (:func:`~rfbi_cli.solve.kernels.peak_search`) in order of their
         bounds, until no remaining bound can beat the peak found."""
-        from ..kernels import peak_search
+        from ..kernels import peak_search, search_level
 
         rtol = self.opts.tolerance
         n_ch, n_j = len(self._qrows), len(self._jx)
@@ -195,7 +195,7 @@ class PeakCapture:
             cands.sort(key=lambda c: -c[0])
             for U, seg, lo, hi in cands:
                 best = self.quantity_peak(q)
-                if U <= (best + rtol * abs(best) if signed else best * (1.0 + rtol)):
+                if U <= search_level(best, rtol, signed):
                     break
                 seg = seg.closed()
                 m, r = seg.m, seg.m.red
