@@ -285,7 +285,9 @@ class CoupledSystem:
         for j, ph, iso in zip(self.isolator_dofs, phases, self.isolators):
             if iso.sticks(ph):
                 drop.add(j)
-        return np.array([i for i in range(self.n) if i not in drop], dtype=int)
+        keep = np.ones(self.n, dtype=bool)
+        keep[list(drop)] = False
+        return np.flatnonzero(keep)
 
     def stuck_dofs(self, phases: Sequence[int]) -> list[int]:
         """DOFs held in a phase, in the order of :attr:`isolators`: each sticking isolator's
@@ -495,6 +497,10 @@ def integrated_dofs(sys: CoupledSystem, free: np.ndarray, K: np.ndarray, C: np.n
     return np.array(sorted(out), dtype=int)
 
 
+#: LAPACK's getrf and getrs for each dtype met (:func:`_lu_solver`).
+_GETRF_GETRS: dict[str, tuple] = {}
+
+
 def _lu_solver(M: np.ndarray):
     """``b -> M^-1 b`` by LAPACK's LU (``getrf``, ``getrs``), called as ``scipy.linalg.lu_factor``
     and ``lu_solve`` call them (the same results to the last bit) without their per-call
@@ -503,7 +509,9 @@ def _lu_solver(M: np.ndarray):
         return lambda b: np.zeros((0,) + np.shape(b)[1:])
     if not np.isfinite(M).all():
         raise FloatingPointError("a phase's mass matrix is not finite")
-    getrf, getrs = sla.get_lapack_funcs(("getrf", "getrs"), (M,))
+    if M.dtype.char not in _GETRF_GETRS:  # the lookup costs more than a small factorisation
+        _GETRF_GETRS[M.dtype.char] = sla.get_lapack_funcs(("getrf", "getrs"), (M,))
+    getrf, getrs = _GETRF_GETRS[M.dtype.char]
     lu, piv, info = getrf(M, overwrite_a=False)
     if info != 0:
         raise FloatingPointError(f"a phase's mass matrix is singular (getrf info {info})")
@@ -525,10 +533,11 @@ def phase_matrices(sys: CoupledSystem, phases: Sequence[int]) -> tuple[np.ndarra
     C = sys.C[np.ix_(f, f)]
     K = sys.K[np.ix_(f, f)]
     Bu = np.column_stack([-sys.Px[f], -sys.Py[f], np.zeros(len(f))])
-    pos = {d: i for i, d in enumerate(f)}
+    pos = {d: i for i, d in enumerate(f.tolist())}
+    normal = sys.normal[f]
     for j, ph, iso in zip(sys.isolator_dofs, phases, sys.isolators):
         if j in pos:
-            iso.modify_phase(ph, M, Bu, pos[j], sys.normal[f], K, C, pos.get(sys.layout.internal_dof(iso.name)))
+            iso.modify_phase(ph, M, Bu, pos[j], normal, K, C, pos.get(sys.layout.internal_dof(iso.name)))
     return f, M, C, K, Bu
 
 

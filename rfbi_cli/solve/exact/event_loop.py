@@ -42,7 +42,8 @@ class FlatPhases:
 
     def __init__(self, n_phase: int, kinds: tuple[str, ...]):
         self.kinds = kinds
-        self.bufs = {"c": np.zeros(32768, complex), "f": np.zeros(65536), "i": np.zeros(4096, np.int64)}
+        # (read only where a phase's fields were written: left uninitialised)
+        self.bufs = {"c": np.empty(32768, complex), "f": np.empty(65536), "i": np.empty(4096, np.int64)}
         self.used = {"c": 0, "f": 0, "i": 0}
         self.fields = {d: [i for i, k in enumerate(kinds) if k[0] == d] for d in "cfi"}
         self.lo = np.zeros((n_phase, len(kinds)), np.int64)
@@ -50,26 +51,35 @@ class FlatPhases:
         self.has = np.zeros(n_phase, np.uint8)
 
     def put(self, p: int, fields: tuple) -> None:
-        """Phase ``p``'s fields (in the order of :attr:`kinds`) copied in."""
-        arrays = [np.asarray(a, dtype=_DTYPES[kind[0]]) for kind, a in zip(self.kinds, fields)]
-        assert [a.ndim for a in arrays] == [int(k[1]) for k in self.kinds], [a.shape for a in arrays]
-        lo = np.zeros(len(arrays), np.int64)
-        for d, idx in self.fields.items():
-            parts = [arrays[i].ravel() for i in idx]
-            sizes = np.array([x.size for x in parts], np.int64)
-            at = self.used[d]
-            end = at + int(sizes.sum())
-            buf = self.bufs[d]
-            if end > len(buf):
-                grown = np.zeros(max(2 * len(buf), 2 * end), buf.dtype)
+        """Phase ``p``'s fields (in the order of :attr:`kinds`) copied in: each dtype's fields
+        one after another in that order, each array flattened (C order)."""
+        kinds = self.kinds
+        if len(fields) != len(kinds):
+            raise ValueError(f"expected {len(kinds)} fields, got {len(fields)}")
+        arrays = []
+        need = dict.fromkeys(self.bufs, 0)
+        for kind, a in zip(kinds, fields):
+            a = np.asarray(a, dtype=_DTYPES[kind[0]])
+            if a.ndim != int(kind[1]):
+                raise ValueError(f"a field of kind {kind} has the shape {a.shape}")
+            arrays.append(a)
+            need[kind[0]] += a.size
+        for d, n in need.items():
+            at, buf = self.used[d], self.bufs[d]
+            if at + n > len(buf):
+                grown = np.empty(max(2 * len(buf), 2 * (at + n)), buf.dtype)
                 grown[:at] = buf[:at]
-                self.bufs[d] = buf = grown
-            if parts:
-                buf[at:end] = np.concatenate(parts)
-            lo[idx] = at + np.cumsum(sizes) - sizes
+                self.bufs[d] = grown
+        lo, sh = self.lo[p], self.sh[p]
+        for i, (kind, a) in enumerate(zip(kinds, arrays)):
+            d = kind[0]
+            at = self.used[d]
+            end = at + a.size
+            self.bufs[d][at:end] = a.reshape(-1)
             self.used[d] = end
-        self.lo[p] = lo
-        self.sh[p] = [(a.shape + (0,))[:2] for a in arrays]
+            lo[i] = at
+            sh[i, 0] = a.shape[0]
+            sh[i, 1] = a.shape[1] if a.ndim == 2 else 0
         self.has[p] = 1
 
 

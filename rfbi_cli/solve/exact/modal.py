@@ -138,6 +138,17 @@ def eig_right(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return w, v
 
 
+_PROBES: dict[int, np.ndarray] = {}
+
+
+def _probes(n: int) -> np.ndarray:
+    """The two fixed probe vectors of :func:`decomposition_error` (n x 2; kept by size)."""
+    if n not in _PROBES:
+        i = np.arange(n)
+        _PROBES[n] = np.column_stack([np.cos(1.0 + 0.7 * i), np.sin(0.3 + 1.9 * i)])
+    return _PROBES[n]
+
+
 def decomposition_error(A: np.ndarray, lam: np.ndarray, V: np.ndarray, Vinv: np.ndarray) -> float:
     """Relative residual of ``A = V diag(lam) V^-1`` on two fixed probe vectors.
 
@@ -146,8 +157,7 @@ def decomposition_error(A: np.ndarray, lam: np.ndarray, V: np.ndarray, Vinv: np.
     """
     if A.size == 0:
         return 0.0
-    i = np.arange(A.shape[0])
-    X = np.column_stack([np.cos(1.0 + 0.7 * i), np.sin(0.3 + 1.9 * i)])
+    X = _probes(A.shape[0])
     R = (V @ (lam[:, None] * (Vinv @ X))).real - A @ X
     scale = max(float(np.abs(A).sum(axis=1).max()), 1.0) * float(np.abs(X).max())
     return float(np.abs(R).max()) / scale
@@ -195,26 +205,28 @@ class ModalPhase:
     def reduce(self) -> None:
         """Pick one mode of each conjugate pair: outputs are then 2 Re(C eta) for a pair."""
         lam = self.lam
+        im = lam.imag
         tol = 1e-9 * max(1.0, float(np.abs(lam).max(initial=0.0)))
-        pos = np.nonzero(lam.imag > tol)[0]
-        real = np.nonzero(np.abs(lam.imag) <= tol)[0]
-        neg = np.nonzero(lam.imag < -tol)[0]
+        pos = np.flatnonzero(im > tol)
+        real = np.flatnonzero(np.abs(im) <= tol)
+        neg = np.flatnonzero(im < -tol)
         partner = np.full(len(lam), -1)
         partner[pos] = neg[conjugate_pairs(lam[pos], lam[neg])]
-        self.red = np.concatenate([pos, real]).astype(int)
-        self.partner = partner[self.red]
+        red = self.red = np.concatenate([pos, real])
+        self.partner = partner[red]
         pair = self.partner >= 0
-        self._pair_src = np.nonzero(pair)[0]  # reduced modes with a conjugate ...
+        self._pair_src = np.flatnonzero(pair)  # reduced modes with a conjugate ...
         self._pair_dst = self.partner[pair]  # ... and where it goes in the full state
-        w = np.where(self.partner >= 0, 2.0, 1.0)
-        self.Cm_red = np.ascontiguousarray(self.Cm[:, self.red] * w[None, :])
-        self.Cm_red_re = np.ascontiguousarray(self.Cm_red.real)
-        self.Vinv_red = np.ascontiguousarray(self.Vinv[self.red])
-        self.V_red = np.ascontiguousarray(self.V[:, self.red] * w[None, :])
-        self.Cm_red_im = np.ascontiguousarray(self.Cm_red.imag)
-        self.Bm_red = np.ascontiguousarray(self.Bm[self.red])
+        w = np.where(pair, 2.0, 1.0)
+        # (rows picked by fancy indexing come out C-contiguous, columns in Fortran order)
+        self.Cm_red = np.ascontiguousarray(self.Cm[:, red] * w)
+        self.Cm_red_re = self.Cm_red.real.copy()
+        self.Cm_red_im = self.Cm_red.imag.copy()
+        self.Vinv_red = self.Vinv[red]
+        self.V_red = np.ascontiguousarray(self.V[:, red] * w)
+        self.Bm_red = self.Bm[red]
         rows = len(self.positions) + np.searchsorted(self.free, self.integ)  # the integrated DOFs' velocities in x
-        self.Vi_red = np.ascontiguousarray(self.V_red[rows])
+        self.Vi_red = self.V_red[rows]
 
     def with_load(self, acc: np.ndarray) -> "ModalPhase":
         """This phase with the constant extra acceleration ``acc`` of its free DOFs (the load
