@@ -162,6 +162,8 @@ class CoupledSystem:
     isolators: tuple[IsolatorType, ...]  # the active isolators, in the order of their DOFs
     locked: tuple[int, ...]
     _phase_cache: dict = field(default_factory=dict, repr=False)
+    #: :func:`phase_matrices` of phases :attr:`integrates` formed, until :meth:`phase` builds them.
+    _matrices: dict = field(default_factory=dict, repr=False)
     #: An integrator's per-phase work (the exact method's modal decompositions), kept
     #: with the system: a cached system (a sweep's worker) keeps it across runs.
     modal_cache: dict = field(default_factory=dict, repr=False)
@@ -363,8 +365,15 @@ class CoupledSystem:
             for code in iso.phase_names:
                 key = list(rest)
                 key[j] = code
-                f, _, C, K, _ = phase_matrices(self, key)
-                if len(integrated_dofs(self, f, K, C)):
+                key = tuple(int(p) for p in key)
+                if key in self._phase_cache:
+                    found = self._phase_cache[key].integrated
+                else:  # its matrices kept for :meth:`phase`, which builds most of them next
+                    if key not in self._matrices:
+                        self._matrices[key] = phase_matrices(self, key)
+                    f, _, C, K, _ = self._matrices[key]
+                    found = integrated_dofs(self, f, K, C)
+                if len(found):
                     return True
         return False
 
@@ -402,7 +411,8 @@ class Phase:
 
     @classmethod
     def build(cls, sys: CoupledSystem, phases: tuple[int, ...]) -> "Phase":
-        f, M, C, K, Bu = phase_matrices(sys, phases)
+        known = sys._matrices.pop(phases, None)  # formed already (:attr:`CoupledSystem.integrates`)
+        f, M, C, K, Bu = known if known is not None else phase_matrices(sys, phases)
         solve = _lu_solver(M)
         Ax = -solve(np.hstack([K, C]))
         Au = solve(Bu)
