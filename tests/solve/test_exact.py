@@ -325,3 +325,20 @@ def test_long_period_building_runs_through_its_stick_slip_without_chattering():
     assert abs(out["exact"].events - out["newmark"].events) <= 4
     for ch in ("disk_acc", "slip_machine", "slip_building", "journal_0"):
         assert out["exact"].peaks[ch][0] == pytest.approx(out["newmark"].peaks[ch][0], rel=1e-2), ch
+
+
+def test_eig_right_gives_scipy_eig_to_the_last_bit():
+    """The decomposition's own LAPACK call (no per-call checks or workspace query, the pairs'
+    columns formed at once) returns what scipy.linalg.eig does, bit for bit: real, complex
+    and repeated eigenvalues, and a phase's state matrix."""
+    from rfbi_cli.solve.exact.modal import eig_right
+
+    rng = np.random.default_rng(7)
+    mats = [rng.standard_normal((n, n)) for n in (1, 2, 3, 8, 31) for _ in range(4)]
+    mats += [np.diag([1.0, 1.0, 2.0]), np.array([[0.0, 1.0], [-4.0, -0.4]]), np.eye(4)]
+    mats.append(rng.standard_normal((6, 6)) @ np.diag([1, 1, 2, 2, 3, 3.0]))
+    for A in mats:
+        w, v = eig_right(A)
+        w_ref, v_ref = sla.eig(A)
+        assert np.array_equal(w, w_ref) and np.array_equal(v, v_ref)
+        assert np.allclose(A @ v, v * w, atol=1e-9 * max(1.0, np.abs(A).max()))

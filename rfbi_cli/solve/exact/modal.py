@@ -132,9 +132,14 @@ def eig_right(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     v = vr.astype(complex)
     m = wi > 0
     m[:-1] |= wi[1:] < 0  # as scipy: a LAPACK quirk (scipy ticket 709)
-    for i in np.flatnonzero(m):
-        v.imag[:, i] = vr[:, i + 1]
-        np.conj(v[:, i], v[:, i + 1])
+    first = np.flatnonzero(m)  # each pair's first column: v = vr[:, i] +- i vr[:, i + 1]
+    if len(first) > 1 and np.any(np.diff(first) == 1):  # pairs that overlap: scipy's order, one by one
+        for i in first:
+            v.imag[:, i] = vr[:, i + 1]
+            np.conj(v[:, i], v[:, i + 1])
+        return w, v
+    v.imag[:, first] = vr[:, first + 1]
+    v[:, first + 1] = np.conj(v[:, first])
     return w, v
 
 
