@@ -50,7 +50,7 @@ F_T, F_PEND_T = 0, 1
 #: The fields of a decomposed phase (the tuple :func:`_phase` returns).
 MODAL_FIELDS = ("lam", "Bm", "Cmr", "Cmi", "Du", "Ssel", "Sm", "Su", "absS", "maxS", "absB", "maxB",
                 "Er", "Ei", "P1r", "P1i", "P2r", "P2i", "fgrid", "Vinv", "V", "free", "stuck", "Cx", "Cs",
-                "sw_iso", "sw_kind")
+                "sw_iso", "sw_kind", "CTr", "CTi")
 
 
 def phase_index(key) -> int:
@@ -74,7 +74,7 @@ def phase_key(p: int, n_iso: int) -> tuple[int, ...]:
 #: How each field of :data:`MODAL_FIELDS` is stored: complex (c), float (f) or integer (i),
 #: one or two dimensions.
 MODAL_KINDS = ("c1", "c2", "f2", "f2", "f2", "f2", "c2", "f2", "f2", "f1", "f2", "f1", "f2", "f2", "f2", "f2",
-               "f2", "f2", "f1", "c2", "c2", "i1", "i1", "f2", "f2", "i1", "i1")
+               "f2", "f2", "f1", "c2", "c2", "i1", "i1", "f2", "f2", "i1", "i1", "f2", "f2")
 #: The force rows' fields: free DOFs, Cx, Du, Cs (two rows per isolator), stuck DOFs.
 FORCE_KINDS = ("i1", "f2", "f2", "f2", "i1")
 
@@ -103,7 +103,8 @@ def _phase(p, mf, mc, mi, lo, sh):  # pragma: no cover - compiled
             _v2(mf, lo, sh, p, 12), _v2(mf, lo, sh, p, 13), _v2(mf, lo, sh, p, 14), _v2(mf, lo, sh, p, 15),
             _v2(mf, lo, sh, p, 16), _v2(mf, lo, sh, p, 17), _v1(mf, lo, sh, p, 18), _v2(mc, lo, sh, p, 19),
             _v2(mc, lo, sh, p, 20), _v1(mi, lo, sh, p, 21), _v1(mi, lo, sh, p, 22), _v2(mf, lo, sh, p, 23),
-            _v2(mf, lo, sh, p, 24), _v1(mi, lo, sh, p, 25), _v1(mi, lo, sh, p, 26))
+            _v2(mf, lo, sh, p, 24), _v1(mi, lo, sh, p, 25), _v1(mi, lo, sh, p, 26), _v2(mf, lo, sh, p, 27),
+            _v2(mf, lo, sh, p, 28))
 
 
 @njit(cache=True, nogil=True)
@@ -391,7 +392,7 @@ def march(k1, t, ax, ay, h, mf, mc, mi, mlo, msh, has_modal, ff, fi, flo, fsh, h
         sc_n[0] = 0
         ev_eta = np.empty(mr, dtype=np.complex128)
         code, kr = advance(k, t0, k1, t, ax, ay, h, ph[12], ph[13], ph[14], ph[15], ph[16], ph[17], fgrid, lam, Bm,
-                           Cmr, Cmi, Du, off, Ssel, Sm, Su, absS, maxS, eta, peak, ptime, qrows, absB, maxB, jx, jy,
+                           Cmr, Cmi, ph[27], ph[28], Du, off, Ssel, Sm, Su, absS, maxS, eta, peak, ptime, qrows, absB, maxB, jx, jy,
                            jpeak, jtime, normal_idx, min_normal, lim_idx, lim_val, last_y, stop, xtol_rel,
                            si[S_QUIET] != 0, floor, sc_q, sc_k, sc_ts, sc_lo, sc_hi, sc_u, sc_eta[:, :mr], sc_n, ev_y,
                            ev_eta)

@@ -54,7 +54,7 @@ FAST: set = set()
 
 
 @njit(cache=True, nogil=True, fastmath=FAST)
-def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm, Cmr, Cmi, Du, off, Ssel, Sm, Su,
+def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm, Cmr, Cmi, CTr, CTi, Du, off, Ssel, Sm, Su,
             absS, maxS, eta, peak, ptime, qrows, absB, maxB, jx, jy, jpeak, jtime, normal_idx, min_normal,
             lim_idx, lim_val, last_y, stop, xtol_rel, quiet, floor, cand_q, cand_k, cand_ts, cand_lo, cand_hi, cand_u,
             cand_eta, ncand, ev_y, ev_eta):  # pragma: no cover - compiled
@@ -63,7 +63,8 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
     A *segment* is the part of an interval in one phase: the whole interval (the cached
     sub-grid factors ``E``, ``P1``, ``P2``, split into real and imaginary parts, one row
     per sub-grid point) or, for the first, its rest after ``t0`` (an event's time;
-    factors computed here from ``lam``). ``eta`` (reduced modal state) is updated in
+    factors computed here from ``lam``; ``CTr``, ``CTi``: the output maps ``Cmr``, ``Cmi``
+    transposed, modes by outputs, the phase's). ``eta`` (reduced modal state) is updated in
     place: at the start of the segment of interval ``k`` for EVENT and IRREGULAR, at
     the start of the segment of interval ``k`` for DIVERGED too (its first sample beyond
     the limits kept out of the peaks), at ``t[k]`` for DONE (``k1``, or earlier when the
@@ -123,12 +124,6 @@ def advance(k0, t0, k1, t, ax, ay, h, Er, Ei, P1r, P1i, P2r, P2i, fgrid, lam, Bm
     eta_hi = np.empty(m, dtype=np.complex128)
     c0 = np.empty(m, dtype=np.complex128)
     c1 = np.empty(m, dtype=np.complex128)
-    CTr = np.empty((m, n_out))  # the output maps transposed: modes by outputs
-    CTi = np.empty((m, n_out))
-    for o in range(n_out):
-        for i in range(m):
-            CTr[i, o] = Cmr[o, i]
-            CTi[i, o] = Cmi[o, i]
     uu = np.empty(3)  # the segment's inputs at its start and their slope, for the searches (per segment)
     ss = np.empty(3)
     ue = np.empty(3)
@@ -929,7 +924,7 @@ def warm_up() -> None:
     r2 = np.zeros((1, 1))
     cap = 8
     advance(0, 0.0, 1, t, a, a, 1.0, r2, r2, r2, r2, r2, r2, f1.copy(), c + 1j, np.zeros((1, 3), dtype=np.complex128),
-            r2, r2, np.zeros((1, 3)), np.zeros(1), np.zeros((0, 1)), np.zeros((0, 1), dtype=np.complex128),
+            r2, r2, r2, r2, np.zeros((1, 3)), np.zeros(1), np.zeros((0, 1)), np.zeros((0, 1), dtype=np.complex128),
             np.zeros((0, 3)), np.zeros((0, 1)), np.zeros(0), c.copy(), np.zeros(1), np.zeros(1), i0,
             np.zeros((0, 1)), np.zeros(0), i0, i0, np.zeros(0), np.zeros(0), i0, np.zeros(0),
             np.zeros((0, 2), dtype=np.int64), np.zeros(0), np.zeros(1), np.zeros(6), 1e-9, False, np.zeros(0),

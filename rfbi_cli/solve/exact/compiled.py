@@ -50,7 +50,7 @@ class CompiledMarch:
         from ..kernels import advance
 
         code, kr = advance(k, t0, k_stop, t, ax, ay, h, *factors, self.fgrid(m, h, n_sub), m.lam[m.red], m.Bm_red,
-                           m.Cm_red_re, m.Cm_red_im, m.Du, self.off, self.ssel(self.key), Sm, Su, absS, maxS,
+                           m.Cm_red_re, m.Cm_red_im, m.CmT_re, m.CmT_im, m.Du, self.off, self.ssel(self.key), Sm, Su, absS, maxS,
                            eta, self.tracker.peak, self.tracker.time, self._qrows, absB, maxB, self._jx, self._jy,
                            self.tracker.journal_peak, self.tracker.journal_time, self._normal_idx, mins,
                            self._lim_idx, self._lim_val, last, stop, self.opts.tolerance, self.quiet, self.floor, *cand, ev_y, ev_eta)

@@ -152,7 +152,7 @@ class EventLoop:
             np.reshape(absB, (len(run.quantity_rows), mr)), maxB, *grid, run.fgrid(m, self.h, self.n_sub),
             m.Vinv_red, m.V_red,
             free, stuck, Cx, np.reshape(Cs, (n_out, len(stuck))),
-            [j for j, _ in rows], [ek.KINDS[kind] for _, kind in rows]))
+            [j for j, _ in rows], [ek.KINDS[kind] for _, kind in rows], m.CmT_re, m.CmT_im))
 
     def pack_force(self, key: tuple[int, ...]) -> None:
         """A phase's force rows (``stick_force``, ``normal`` of each isolator) into ``forces``."""

@@ -227,6 +227,8 @@ class ModalPhase:
         self.Cm_red = np.ascontiguousarray(self.Cm[:, red] * w)
         self.Cm_red_re = self.Cm_red.real.copy()
         self.Cm_red_im = self.Cm_red.imag.copy()
+        self.CmT_re = np.ascontiguousarray(self.Cm_red_re.T)  # modes by outputs: the compiled sampling's order
+        self.CmT_im = np.ascontiguousarray(self.Cm_red_im.T)
         self.Vinv_red = self.Vinv[red]
         self.V_red = np.ascontiguousarray(self.V[:, red] * w)
         self.Bm_red = self.Bm[red]
