@@ -26,13 +26,15 @@ class Case:
     """One benchmark case: a configuration, T_s and mu (both isolators)."""
 
     configuration: str
-    period: float
-    mu: float | None = None  # None: the configuration has no isolator (fixed)
+    period: float | None  # None: the default config's (with its mu: the default full case)
+    mu: float | None = None  # None: the configuration has no isolator (fixed), or the default's
     duration: float | None = None  # None: the default, 20 s
     n_elements: int | None = None  # None: the default machine, 14 elements
 
     @property
     def name(self) -> str:
+        if self.period is None:
+            return f"{self.configuration} default"
         s = f"{self.configuration} Ts={self.period:g}"
         if self.mu is not None:
             s += f" mu={self.mu:g}"
@@ -43,7 +45,7 @@ class Case:
         return s
 
     def sets(self) -> list[str]:
-        s = [f"building.period={self.period}"]
+        s = [] if self.period is None else [f"building.period={self.period}"]
         if self.mu is not None:
             s += [f"isolators.machine.mu={self.mu}", f"isolators.building.mu={self.mu}"]
         if self.duration is not None:
@@ -77,10 +79,14 @@ def result_info(res) -> dict[str, Any]:
 
 
 def bench_cases(quick: bool) -> list[Case]:
-    """The per-case set: the full model at T_s 0.2 and 1.0 s, mu 0.01 and 0.20, and fixed."""
+    """The per-case set: the default full case (the embedded config), the full model at T_s
+    0.2 and 1.0 s, mu 0.01 and 0.20, the friction study's run with the most events (T_s
+    0.1 s, mu 0.05; not under --quick), and fixed."""
     periods = [0.2] if quick else [0.2, 1.0]
-    cases = []
+    cases = [Case(FULL, None)]
     for ts in periods:
         cases += [Case(FULL, ts, 0.01), Case(FULL, ts, 0.20)]
+    if not quick:  # the friction study's run with the most events (487): its worst full-model case
+        cases.append(Case(FULL, 0.1, 0.05))
     cases += [Case("fixed", ts) for ts in periods]
     return cases

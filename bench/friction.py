@@ -1,27 +1,67 @@
-"""Section ``friction``: the whole studies/friction.yaml sweep with --jobs 2, one wall time."""
+"""Section ``friction``: the whole studies/friction.yaml sweep, in process at --jobs 2 and as
+a whole command at --jobs 1 and 2 (issue 12: <= 15 s at --jobs 2, parallel efficiency >= 1.8)."""
 
 from __future__ import annotations
 
 import shutil
+import statistics
+import subprocess
+import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
-from .context import ROOT, Context, log
+from .context import ROOT, Context, log, sub_env
+from .machine import loadavg
 from .studies import sweep_once
+from .timing import paired_ratio, summary
+
+
+def command_walls(study: Path, tmp: Path, repeats: int) -> dict[int, list[float]]:
+    """``python -m rfbi_cli sweep STUDY --jobs J --quiet`` in fresh interpreters and fresh
+    directories, J = 1 then 2 in each repeat (so that a drift of the machine's speed hits
+    both alike): the wall of the whole command as a user sees it (imports, the kernels'
+    load, planning, the workers, Parquet)."""
+    walls: dict[int, list[float]] = {1: [], 2: []}
+    for k in range(repeats):
+        for jobs in (1, 2):
+            log(f"friction: the command, repeat {k + 1}/{repeats}, --jobs {jobs}")
+            out = tmp / f"cmd-{jobs}"
+            shutil.rmtree(out, ignore_errors=True)
+            t0 = time.perf_counter()
+            p = subprocess.run([sys.executable, "-m", "rfbi_cli", "sweep", str(study), "--jobs", str(jobs), "--quiet",
+                                "--out", str(out)], cwd=ROOT, env=sub_env(), capture_output=True, text=True)
+            walls[jobs].append(time.perf_counter() - t0)
+            if p.returncode != 0:
+                raise RuntimeError(f"rfbi sweep exited {p.returncode}: {p.stderr.strip()[-500:]}")
+            shutil.rmtree(out, ignore_errors=True)
+    return walls
 
 
 def section_friction(ctx: Context) -> dict[str, Any]:
-    """The whole studies/friction.yaml sweep with --jobs 2: one wall time (it takes minutes)."""
+    """The whole studies/friction.yaml sweep: one in-process run at --jobs 2 (``wall_s``),
+    then the command at --jobs 1 and 2 (``command``; one repeat under --quick, else 3):
+    their medians and the parallel efficiency, the ratio of the medians and the median of
+    the paired ratios."""
     from rfbi_cli.study.spec import load_study
 
     tmp = Path(tempfile.mkdtemp(prefix="rfbi-bench-friction-"))
     try:
-        study = load_study(ROOT / "studies" / "friction.yaml")
-        log(f"friction: {len(study.cases)} cases, --jobs 2 (one run, no repeats)")
+        path = ROOT / "studies" / "friction.yaml"
+        study = load_study(path)
+        log(f"friction: {len(study.cases)} cases, --jobs 2 in process (one run)")
         wall, summ = sweep_once(study, tmp / "friction", 2)
-        return {"what": "rfbi sweep studies/friction.yaml --jobs 2 via sweep_study, one run (no repeats)",
+        load_before = loadavg()
+        walls = command_walls(path, tmp, 1 if ctx.quick else 3)
+        m1, m2 = statistics.median(walls[1]), statistics.median(walls[2])
+        return {"what": "rfbi sweep studies/friction.yaml: wall_s, sweep_study in process at --jobs 2, one run; "
+                        "command: python -m rfbi_cli sweep ... --quiet in fresh interpreters, --jobs 1 and 2 "
+                        "alternating",
                 "wall_s": wall, "rows": summ.rows, "runs": summ.ran, "failed": summ.failed,
-                "statuses": summ.statuses, "runs_per_s": summ.ran / wall}
+                "statuses": summ.statuses, "runs_per_s": summ.ran / wall,
+                "command": {"jobs_1_s": summary(walls[1]), "jobs_2_s": summary(walls[2]),
+                            "efficiency": m1 / m2, "efficiency_per_pair": paired_ratio(walls[1], walls[2]),
+                            "load_before": load_before, "load_after": loadavg()}}
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

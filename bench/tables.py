@@ -77,6 +77,11 @@ def table(results: dict[str, Any]) -> str:
     f = sec.get("friction")
     if f and "wall_s" in f:
         out.append(f"friction.yaml, --jobs 2: {f['wall_s']:.1f} s ({f['runs']} runs, {f['runs_per_s']:.2f} runs/s)")
+        c = f.get("command")
+        if c:
+            out.append(f"friction.yaml as a command: --jobs 1 {c['jobs_1_s']['median']:.1f} s, --jobs 2 "
+                       f"{c['jobs_2_s']['median']:.1f} s; efficiency {c['efficiency']:.2f} (median of the paired "
+                       f"repeats {c['efficiency_per_pair']:.2f})")
     g = sec.get("eigen")
     if g:
         out.append(f"Eigen ({g['speeds']} speeds): compute {g['compute_s']['median']:.3f} s "

@@ -3,8 +3,8 @@
 ``tests/data/bench/results-excerpt.json`` is a small excerpt of a ``bench/results.json``
 (two cases, their accuracy, the duration and sweep figures, one section that raised, and
 the targets recomputed from them); ``markdown.md`` and ``table.txt`` are what
-``bench/run.py`` printed for it before ``bench/run.py`` was split into modules. The
-printers must reproduce them byte for byte.
+``bench/run.py`` printed for it before ``bench/run.py`` was split into modules, with the
+targets' rows as issue 12 states them. The printers must reproduce them byte for byte.
 """
 
 from __future__ import annotations
@@ -52,8 +52,10 @@ def test_targets_are_recomputed_from_the_sections():
     got = clean(targets(results["sections"]))
     assert got == results["targets"]
     met = {t["target"]: t["met"] for t in got}
-    assert met["full-model case, exact, median (worst case)"] is False  # 210 ms > 50 ms
-    assert met["parallel efficiency, jobs 1 -> 2"] is True  # 1.96 >= 1.8
+    assert met["worst full-model case, exact, the solve (median)"] is False  # 210 ms > 50 ms
+    assert met["speed-up over Newmark (worst full-model case)"] is False  # 17x < 60x
+    assert met["default full case, exact, the solve (median)"] is None  # no default case in the excerpt
+    assert met["parallel efficiency, jobs 1 -> 2"] is True  # 1.96 >= 1.8 (the sweep section's: no friction command)
     assert met["studies/friction.yaml sweep, --jobs 2"] is None  # the section raised
 
 
