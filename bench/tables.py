@@ -129,10 +129,11 @@ def markdown(results: dict[str, Any]) -> str:
         mu = "" if c.get("mu") is None else f", mu = {c['mu']:.2f}"
         a = acc.get(c["case"], {})
         err = f"{_pct(lookup(a, 'exact', 'max_rel'))} / {_pct(lookup(a, 'newmark', 'max_rel'))}"
-        lines.append(f"| `{c['configuration']}`, T_s = {c['period']:.1f} s{mu} | {_fmt_ms(c['exact']['fresh_s']['median'])} "
+        where = "the default config" if c.get("period") is None else f"T_s = {c['period']:.1f} s{mu}"
+        lines.append(f"| `{c['configuration']}`, {where} | {_fmt_ms(c['exact']['fresh_s']['median'])} "
                      f"| {_fmt_ms(c['exact']['reused_s']['median'])} | {_fmt_ms(c['newmark']['fresh_s']['median'])} "
                      f"| {c['ratio_newmark_over_exact']:.1f}x | {err} | {c['exact']['events']} |")
-    lines += ["", "| target (issue 5) | wanted | measured | met |", "|---|---|---|---|"]
+    lines += ["", "| target (issues 5 and 12) | wanted | measured | met |", "|---|---|---|---|"]
     for t in results.get("targets", []):
         m = t["measured"]
         shown = m if isinstance(m, str) else (f"{m:.3g} {t['unit']}".strip() if m is not None else "-")
