@@ -5,38 +5,14 @@ from __future__ import annotations
 
 import shutil
 import statistics
-import subprocess
-import sys
 import tempfile
-import time
 from pathlib import Path
 from typing import Any
 
-from .context import ROOT, Context, log, sub_env
+from .context import ROOT, Context, log
 from .machine import loadavg
-from .studies import sweep_once
+from .studies import command_walls, sweep_once
 from .timing import paired_ratio, summary
-
-
-def command_walls(study: Path, tmp: Path, repeats: int) -> dict[int, list[float]]:
-    """``python -m rfbi_cli sweep STUDY --jobs J --quiet`` in fresh interpreters and fresh
-    directories, J = 1 then 2 in each repeat (so that a drift of the machine's speed hits
-    both alike): the wall of the whole command as a user sees it (imports, the kernels'
-    load, planning, the workers, Parquet)."""
-    walls: dict[int, list[float]] = {1: [], 2: []}
-    for k in range(repeats):
-        for jobs in (1, 2):
-            log(f"friction: the command, repeat {k + 1}/{repeats}, --jobs {jobs}")
-            out = tmp / f"cmd-{jobs}"
-            shutil.rmtree(out, ignore_errors=True)
-            t0 = time.perf_counter()
-            p = subprocess.run([sys.executable, "-m", "rfbi_cli", "sweep", str(study), "--jobs", str(jobs), "--quiet",
-                                "--out", str(out)], cwd=ROOT, env=sub_env(), capture_output=True, text=True)
-            walls[jobs].append(time.perf_counter() - t0)
-            if p.returncode != 0:
-                raise RuntimeError(f"rfbi sweep exited {p.returncode}: {p.stderr.strip()[-500:]}")
-            shutil.rmtree(out, ignore_errors=True)
-    return walls
 
 
 def section_friction(ctx: Context) -> dict[str, Any]:
@@ -53,7 +29,7 @@ def section_friction(ctx: Context) -> dict[str, Any]:
         log(f"friction: {len(study.cases)} cases, --jobs 2 in process (one run)")
         wall, summ = sweep_once(study, tmp / "friction", 2)
         load_before = loadavg()
-        walls = command_walls(path, tmp, 1 if ctx.quick else 3)
+        walls = command_walls(path, tmp, 1 if ctx.quick else 3, "friction")
         m1, m2 = statistics.median(walls[1]), statistics.median(walls[2])
         return {"what": "rfbi sweep studies/friction.yaml: wall_s, sweep_study in process at --jobs 2, one run; "
                         "command: python -m rfbi_cli sweep ... --quiet in fresh interpreters, --jobs 1 and 2 "

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from .context import Context, log
-from .studies import sweep_once, write_study
+from .studies import command_walls, sweep_once, write_study
 from .timing import paired_ratio, summary
 
 
@@ -66,23 +66,7 @@ def command_efficiency(study: Path, tmp: Path, repeats: int) -> dict[str, Any]:
     """``python -m rfbi_cli sweep STUDY --jobs J --quiet`` in fresh interpreters, J = 1 and 2
     interleaved: the whole command's wall (imports, the kernels' load, planning, workers,
     Parquet, the checks) and its efficiency, as a user sees it."""
-    import subprocess
-    import sys
-
-    from .context import ROOT, sub_env
-
-    walls: dict[int, list[float]] = {1: [], 2: []}
-    for k in range(repeats):
-        for jobs in (1, 2):
-            log(f"sweep: the command, repeat {k + 1}/{repeats}, --jobs {jobs}")
-            out = tmp / f"cmd-{jobs}"
-            shutil.rmtree(out, ignore_errors=True)
-            t0 = time.perf_counter()
-            p = subprocess.run([sys.executable, "-m", "rfbi_cli", "sweep", str(study), "--jobs", str(jobs), "--quiet",
-                                "--out", str(out)], cwd=ROOT, env=sub_env(), capture_output=True, text=True)
-            walls[jobs].append(time.perf_counter() - t0)
-            if p.returncode != 0:
-                raise RuntimeError(f"rfbi sweep exited {p.returncode}: {p.stderr.strip()[-500:]}")
+    walls = command_walls(study, tmp, repeats, "sweep")
     return {"what": "python -m rfbi_cli sweep STUDY --jobs J --quiet, a fresh interpreter and directory each",
             "jobs_1_s": summary(walls[1]), "jobs_2_s": summary(walls[2]),
             "efficiency": statistics.median(walls[1]) / statistics.median(walls[2]),
