@@ -1,5 +1,5 @@
 """Stable digests: a hash of JSON data, the same in every process, run and platform; and
-of arrays' contents (a cache key)."""
+of arrays' contents (a cache key). And the bound of a cache so keyed (:func:`evict_oldest`)."""
 
 from __future__ import annotations
 
@@ -8,6 +8,8 @@ import json
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from collections.abc import MutableMapping
+
     import numpy as np
 
 
@@ -49,3 +51,18 @@ def arrays_digest(*arrays: "np.ndarray") -> str:
         h.update(f"{a.dtype.str}{a.shape}".encode())
         h.update(a.tobytes())
     return h.hexdigest()
+
+
+def evict_oldest(cache: "MutableMapping", size: int) -> None:
+    """Drop the entries first put into ``cache`` (a dict keeps their order) until it holds at
+    most ``size``: the bound of every cache a process keeps across cases.
+
+    Examples
+    --------
+    >>> c = {"a": 1, "b": 2, "c": 3}
+    >>> evict_oldest(c, 2)
+    >>> list(c)
+    ['b', 'c']
+    """
+    while len(cache) > size:
+        cache.pop(next(iter(cache)))

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import MutableMapping
 
 from ..config import Config, n_nodes, resolve_node
-from ..digest import canonical
+from ..digest import canonical, evict_oldest
 from ..model.rotor import BEARING_TYPES, Disk, Rotor, ShaftElement
 
 
@@ -52,8 +52,7 @@ def cached_rotor(cfg: Config, rotors: "MutableMapping[str, Rotor] | None") -> Ro
     rotor = rotors.get(key)
     if rotor is None:
         rotor = rotors[key] = build_rotor(cfg)
-        while len(rotors) > ROTOR_CACHE_SIZE:  # the oldest first
-            rotors.pop(next(iter(rotors)))
+        evict_oldest(rotors, ROTOR_CACHE_SIZE)
     return rotor
 
 

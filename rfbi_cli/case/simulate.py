@@ -15,7 +15,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..config import Config
-from ..digest import digest
+from ..digest import digest, evict_oldest
 from ..errors import InputError
 from ..model.reduction import reduce_system, rotor_basis
 from ..model.system import CONFIGURATIONS, ISOLATOR_NAMES, CoupledSystem, Parts, assemble
@@ -120,8 +120,7 @@ def linear_stability(parts: Parts, configuration: str, omega: float,
             real = linear_max_real(*matrices)
             if cache is not None:
                 cache[key] = real
-                while len(cache) > STABILITY_CACHE_SIZE:  # the oldest first
-                    cache.pop(next(iter(cache)))
+                evict_oldest(cache, STABILITY_CACHE_SIZE)
         if real > worst:
             worst, which = real, (lin if sliding else "none")
     return {"linear_stable": bool(worst <= 0.0), "linear_max_real_1_s": worst, "linear_linearisation": which}

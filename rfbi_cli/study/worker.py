@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..digest import evict_oldest
 from ..outputs import OUTPUT_NAMES
 
 if TYPE_CHECKING:
@@ -73,8 +74,7 @@ def _excitation(cfg: Config, base_dir: str | None) -> Excitation:
     if exc is None:
         exc = make_excitation(cfg, Path(base_dir) if base_dir else None)
     _EXCITATIONS[key] = exc  # now the most recent
-    while len(_EXCITATIONS) > 8:
-        _EXCITATIONS.pop(next(iter(_EXCITATIONS)))
+    evict_oldest(_EXCITATIONS, 8)
     return exc
 
 
@@ -130,9 +130,8 @@ def run_unit(task: UnitTask) -> dict[str, Any]:
         cases = run_case(cfg, [task.configuration], history=history, excitation=exc,
                          time_limit=task.time_limit, system_cache=_SYSTEMS, phase_cache=_PHASES,
                          stability_cache=_STABILITY, basis_cache=_BASES, rotor_cache=_ROTORS)
-        for cache, size in ((_SYSTEMS, 16), (_BASES, 16)):
-            while len(cache) > size:  # least recently added first
-                cache.pop(next(iter(cache)))
+        evict_oldest(_SYSTEMS, 16)
+        evict_oldest(_BASES, 16)
         row = cases[0].row
         if task.spectra is not None and row["status"] == "ok":  # a run that did not end ok has none
             from ..case.floor_spectra import floor_spectra

@@ -7,13 +7,13 @@ interval, the modal coordinates obey
 
 from __future__ import annotations
 
-import hashlib
 from collections.abc import MutableMapping
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as sla
 
+from ...digest import arrays_digest, evict_oldest
 from ..base import Excitation
 
 #: Below this |lambda tau| the phi functions use their Taylor series (no cancellation).
@@ -303,18 +303,13 @@ class ModalPhase:
         content = None
         if shared is not None:
             A, B, Cx, Du, Cs, Ci = ph.first_order(system)
-            h = hashlib.sha1()
-            for a in (A, B, Cx, Du, Cs, ph.free) + ((Ci, ph.integrated) if len(ph.integrated) else ()):
-                h.update(np.ascontiguousarray(a).tobytes())
-                h.update(str(a.shape).encode())
-            content = h.hexdigest()
+            content = arrays_digest(A, B, Cx, Du, Cs, ph.free, *((Ci, ph.integrated) if len(ph.integrated) else ()))
             if content in shared:
                 return shared[content]
         out = cls._decompose(system, key, ph)
         if shared is not None:
             shared[content] = out
-            while len(shared) > 64:
-                shared.pop(next(iter(shared)))
+            evict_oldest(shared, 64)
         return out
 
     @classmethod
