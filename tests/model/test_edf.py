@@ -77,13 +77,17 @@ EDF_BLOCK = ["period=1.0", "damping=0.1", "mu=0.1"]
 
 
 def test_edf_block_matches_the_series_law_with_horizontal_input():
-    """N = m g: the exact method against the block (to the reference's accuracy: 2e-7 of the
-    peak slip; measured 2e-8 and 5e-8 for the peak and the residual)."""
+    """N = m g: the exact method against the block, to the reference's accuracy: 1e-6 of the
+    peak slip. The reference scatters by that much: against the exact method it measured
+    2e-8 and 5e-8 (peak, residual) on an Intel Xeon and 6.2e-7 on an AMD EPYC, and at other
+    tolerances and methods (RK45 at rtol 1e-12 and 1e-13, DOP853 at 1e-11 and 1e-13) 1e-9 to
+    6.6e-7, with no trend to the tolerance; the exact method is the steady one. The former
+    law is 1e-3 off (the next test)."""
     case = block_row(both("edf", EDF_BLOCK) + [HARMONIC_X, NO_Y])
     m, iso = block_parts(case)
     ref = edf_reference(m, iso.stiffness, iso.damping, 0.1, case.ax, case.ay, 4.0)
     assert case.row["transitions_machine"] >= 6 and case.row["transitions_machine"] == ref["switches"]
-    tol = 2e-7 * ref["peak"]
+    tol = 1e-6 * ref["peak"]
     assert abs(case.row["peak_slip_machine_m"] - ref["peak"]) <= tol
     assert abs(case.row["residual_slip_machine_m"] - ref["final"]) <= tol
 
