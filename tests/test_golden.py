@@ -18,65 +18,77 @@ differently from one that loaded them from numba's cache; and once more (revisio
 the bounds came to be checked first at 2 points per input interval instead of 10 (peaks
 within 8e-10, the same events and steps) and the least normal forces came to be searched
 between samples (the machine's up to 1.8e-4 lower). Every value must
-come back bit-identical: the table's
-columns, their order and dtypes, every float to the last bit, and the text ``rfbi run``
-prints. Only wall times (and the package version) may differ.
+come back: the table's columns, their order and dtypes, every count and status, the text
+``rfbi run`` prints, and every float to the last bit on a machine whose arithmetic is
+recorded with the goldens (on another, within 1e-6: the last bits are the CPU's as well as
+the code's; tests/golden_data.py). Only wall times (and the package version) may differ.
 """
 
 from __future__ import annotations
 
 import json
+import math
+import warnings
 
 import pandas as pd
 import pyarrow.parquet as pq
+import pytest
 
-from .conftest import ROOT, run_cli
-
-GOLDEN = ROOT / "tests" / "data" / "golden"
+from .golden_data import ATOL, GOLDEN, RTOL, fingerprint, fresh, numbers_digest, recorded_digest, stored
 
 
-def test_sweep_table_is_bit_identical(tmp_path):
-    out = tmp_path / "golden"
-    proc = run_cli("sweep", str(GOLDEN / "study.yaml"), "--out", str(out), "--jobs", "1", "--quiet")
-    assert proc.returncode == 0, proc.stderr
-    got = pd.read_parquet(out).sort_values(["case_index", "configuration_index"]).reset_index(drop=True)
-    got = got.drop(columns=["wall_time_s"])
-    want = pd.read_parquet(GOLDEN / "sweep.parquet")
-    assert list(got.columns) == list(want.columns)
-    assert [str(t) for t in got.dtypes] == [str(t) for t in want.dtypes]
-    pd.testing.assert_frame_equal(got, want, check_exact=True)
+@pytest.fixture(scope="module")
+def computed(tmp_path_factory):
+    """The goldens' study and run computed here (one sweep and one run for the module)."""
+    tmp = tmp_path_factory.mktemp("golden")
+    return fresh(tmp), tmp / "golden"
+
+
+def _close(got, want, where: str = "") -> None:
+    """``got`` equals ``want``: numbers within RTOL (ATOL), everything else identical."""
+    if isinstance(want, dict):
+        assert isinstance(got, dict) and got.keys() == want.keys(), where
+        for k in want:
+            _close(got[k], want[k], f"{where}.{k}")
+    elif isinstance(want, list):
+        assert isinstance(got, list) and len(got) == len(want), where
+        for i, (g, w) in enumerate(zip(got, want)):
+            _close(g, w, f"{where}[{i}]")
+    elif isinstance(want, float) and not isinstance(got, bool) and isinstance(got, (int, float)):
+        assert (math.isnan(got) and math.isnan(want)) or math.isclose(got, want, rel_tol=RTOL, abs_tol=ATOL), \
+            (where, got, want)
+    else:
+        assert got == want, (where, got, want)
+
+
+def test_sweep_table_and_run_equal_the_goldens(computed):
+    """On any machine: every count, status, name and text identical, every number within
+    RTOL (another CPU rounds differently in the last bits: tests/golden_data.py)."""
+    (table, run, text), out = computed
+    want, want_run, want_text = stored()
+    assert list(table.columns) == list(want.columns)
+    assert [str(t) for t in table.dtypes] == [str(t) for t in want.dtypes]
+    pd.testing.assert_frame_equal(table, want, check_exact=False, rtol=RTOL, atol=ATOL)
     # the Arrow schema a plain reader sees: the same names and types, in order
     part = next(out.glob("*.parquet"))
     types = {f.name: str(f.type) for f in pq.read_schema(part)}
     assert types == json.loads((GOLDEN / "schema.json").read_text())
+    assert text == want_text
+    _close(run, want_run)
 
 
-def test_run_peaks_and_printout_are_bit_identical(tmp_path):
-    out = tmp_path / "run.json"
-    proc = run_cli("run", "--set", "excitation.duration=3", "--out", str(out))
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stdout == (GOLDEN / "run.txt").read_text()
-    got = json.loads(out.read_text())
-    want = json.loads((GOLDEN / "run.json").read_text())
-    got.pop("package_version")
-    for case in got["cases"].values():
-        case.pop("wall_time_s")
-    assert got == want
-
-
-def _numbers_digest() -> str:
-    """SHA-256 of the golden numbers: every column of the table but the run ids (which hold the
-    revision), and the run's peaks."""
-    import hashlib
-
-    table = pd.read_parquet(GOLDEN / "sweep.parquet").drop(columns=["unit_id"])
-    h = hashlib.sha256()
-    for name in table.columns:
-        h.update(name.encode())
-        h.update(table[name].astype(str).str.cat(sep="\x1f").encode())
-    run = json.loads((GOLDEN / "run.json").read_text())
-    h.update(json.dumps(run["cases"], sort_keys=True).encode())
-    return h.hexdigest()
+def test_numbers_are_bit_identical_on_a_recorded_machine(computed):
+    """On a machine whose arithmetic is recorded with the goldens (tests/data/golden/
+    machines.json): every number to the last bit, by the digest recorded for it. On the
+    machine that wrote the goldens that digest is theirs."""
+    (table, run, _), _ = computed
+    want = recorded_digest()
+    if want is None:
+        warnings.warn(f"the golden numbers were compared within {RTOL:g} only: this machine's arithmetic "
+                      f"is not recorded in {GOLDEN.name}/machines.json ({fingerprint()}); "
+                      "record it with `python -m tests.golden_data` where the code is known good")
+        pytest.skip("this machine's arithmetic is not recorded with the goldens")
+    assert numbers_digest(table, run["cases"]) == want, "a number moved in its last bits on this machine"
 
 
 #: The golden numbers of each model revision (rfbi_cli.study.ids.MODEL_REVISION).
@@ -92,5 +104,6 @@ def test_the_golden_numbers_belong_to_the_model_revision():
     the new digest under the bumped revision."""
     from rfbi_cli.study.ids import MODEL_REVISION
 
-    assert GOLDEN_NUMBERS.get(MODEL_REVISION) == _numbers_digest(), (
+    table, run, _ = stored()
+    assert GOLDEN_NUMBERS.get(MODEL_REVISION) == numbers_digest(table, run["cases"]), (
         "the golden numbers changed: bump MODEL_REVISION and record their digest here")
