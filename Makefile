@@ -6,9 +6,13 @@ STAMP := $(VENV)/.installed
 
 .PHONY: install run test test-slow bench report docs clean
 
+# The package is compiled to bytecode once here: an editable install leaves that to the first
+# import, which never writes it where PYTHONDONTWRITEBYTECODE is set (then every command
+# recompiles the package at its start: 0.1-0.15 s of `rfbi run`).
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install -q -e '.[test]'
+	$(BIN)/python -m compileall -q rfbi_cli
 	touch $@
 
 install: $(STAMP)
@@ -21,13 +25,14 @@ run: $(STAMP)
 	@echo "== the rotor's threshold speed of instability and its margin to the running speed"
 	$(BIN)/rfbi eigen --rpm 500:3000 --out results/eigen-rotor.parquet --campbell results/campbell-rotor.csv --quiet
 
-## the default (fast) test suite
+## the default (fast) test suite, on TEST_JOBS processes (pytest-xdist; 0 runs it in this process)
+TEST_JOBS ?= 2
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -m "not slow" -n $(TEST_JOBS) --dist worksteal
 
 ## every test, the slow studies included
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist worksteal
 
 ## the benchmark suite (several minutes; writes bench/results.json)
 bench: $(STAMP)
