@@ -30,8 +30,11 @@ def _solve(method, rpm: float, **opts):
         return method(SolverOptions(**opts)).solve(system, make_excitation(cfg)), system
 
 
-@pytest.mark.parametrize("method,opts", [(Newmark, {}), (Exact, {"compiled": False})])
-@pytest.mark.parametrize("rpm", [1.0, 100.0])
+@pytest.mark.parametrize("method,opts,rpm", [
+    (Newmark, {}, 1.0), (Newmark, {}, 100.0), (Exact, {"compiled": False}, 1.0),
+    # the numpy path at 100 rpm takes 30-40 s before it diverges (its Python event loop);
+    # the compiled path at 100 rpm is the next test's
+    pytest.param(Exact, {"compiled": False}, 100.0, marks=pytest.mark.slow)])
 def test_a_run_far_off_range_diverges_with_the_peaks_before_it(method, opts, rpm):
     res, system = _solve(method, rpm, **opts)
     assert res.status == "diverged", res.message
