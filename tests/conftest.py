@@ -18,6 +18,24 @@ if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
     signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
+def pytest_sessionstart(session):
+    """Fill numba's cache once, before any test (and, under pytest-xdist, in the controller
+    before the workers start). On a fresh clone the cache is empty, and the first compile
+    takes a minute or more; without this each worker, and each command a test starts
+    meanwhile, compiled the same kernels side by side."""
+    if hasattr(session.config, "workerinput"):  # an xdist worker: the controller did it
+        return
+    # the two modules' kernels compile side by side (cold: about 30 and 60 s on 2 cores)
+    jobs = [subprocess.Popen([sys.executable, "-c", f"from rfbi_cli.solve import {m}; {m}.warm_up()"], cwd=ROOT)
+            for m in ("kernels", "event_kernels")]
+    if any(job.wait() for job in jobs):
+        raise pytest.UsageError("the compiled kernels failed to compile (see above)")
+    from rfbi_cli.case.simulate import run_case
+    from rfbi_cli.config import load_config
+
+    run_case(load_config(sets=["excitation.duration=0.5"]))  # what a run compiles beyond those
+
+
 def run_cli(*args: str, cwd: Path | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
     """Run ``rfbi ARGS`` in a fresh interpreter (exit codes and stderr as a user sees them)."""
     return subprocess.run(
