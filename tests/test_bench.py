@@ -107,3 +107,22 @@ def test_results_are_written_json_safe_and_read_back(tmp_path):
     back = read_results(out)
     assert lookup(back, "f", "g", "h") == 1
     assert lookup(back, "f", "missing", "h", default="-") == "-"
+
+
+def test_perf_map_lines_and_names_are_what_perf_reads():
+    """bench/perf_map.py: ``START SIZE NAME`` in hexadecimal without 0x, sorted, each size
+    up to the next function (perf attributes a sample to the entry whose range holds it),
+    and numba's mangled names cut to the Python name, wrappers told apart."""
+    from bench.perf_map import map_lines, short_name
+
+    lines = map_lines([(0x7F0000003000, "c"), (0x7F0000001000, "a"), (0x7F0000001800, "b"), (0x7F0000001000, "a")],
+                      last_size=0x40)
+    assert lines == ["7f0000001000 800 a", "7f0000001800 1800 b", "7f0000003000 40 c"]
+    assert map_lines([]) == []
+    mangled = ("_ZN8rfbi_cli5solve13event_kernels5marchB2v3B40c8tJTIeFIjxB2IKSgI4CrvQClQZ6FcpCShpgEU0AEx5ArrayIdLi1E1C"
+               "7mutable7alignedE")
+    assert short_name(mangled) == "march"
+    assert short_name("_ZN7cpython" + mangled[3:]) == "march (cpython wrapper)"
+    assert short_name("cfunc." + mangled) == "march (C entry)"
+    assert short_name("_ZN8rfbi_cli5solve7kernels4_phiB3v75B40c8tJTIe") == "_phi"
+    assert short_name("NRT_decref") == "NRT_decref"
