@@ -138,8 +138,42 @@ def test_the_secondary_reading_of_records_counts_ties_and_never_changes_the_verd
     # the LRB and the EDF within 1% of each other: which one is "the" best flips with the record
     near = with_({"rfbi": (0.7, 0.10, 0.02), "lrb": (0.200, 0.30, 0.05), "edf": (0.201, 0.31, 0.04)})
     swapped = with_({"rfbi": (0.7, 0.10, 0.02), "lrb": (0.201, 0.30, 0.05), "edf": (0.200, 0.31, 0.04)})
-    f = iso.record_independent(table(near), suite([table(near)] * 4 + [table(swapped)] * 4))
+    # (5 records of one order, 3 of the other: the mean's best is the LRB, 0.2004 against 0.2006;
+    # 4 and 4 would tie the mean to round-off, where both count as best)
+    f = iso.record_independent(table(near), suite([table(near)] * 5 + [table(swapped)] * 3))
     assert f.verdict == DISAGREES and f.numbers["tied"] == [True] * 3
     assert "holds in 3 of 3 configurations" in f.secondary
     rows = iso.comparison_rows(table(near), None)
     assert {r[2]: r[4] for r in rows if r[1] == "`rotor-rfbi-structure`"}["`edf`"] == "0.2-1.1"  # a tie is shown
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_a_tie_to_round_off_is_one_result_whichever_comes_out_lower(sign):
+    """An EDF whose plate never slides is the LRB to round-off (1e-11 apart, the order
+    changing with the machine's arithmetic): every finding reads the same in either order,
+    and counts both as best; a real difference (1e-4) still ranks them."""
+    def pair(d: float) -> dict:  # the LRB and the EDF the best, d apart (relative)
+        return with_({"rfbi": (0.7, 0.10, 0.02), "lrb": (0.2, 0.30, 0.05), "edf": (0.2 * (1 + d), 0.31, 0.05 * (1 + d)),
+                      "lead_rubber": (0.6, 0.32, 0.03)})
+
+    found = {}
+    for d in (sign * 1e-11, -sign * 1e-11):
+        tables = {"isolators": table(pair(d)), "isolators-suite": suite([table(pair(-d))] * 3 + [table(pair(d))] * 5)}
+        found[d] = {f.key: (f.verdict, f.computed, f.secondary, f.effect) for f in compute_comparisons(tables)}
+    a, b = found.values()
+    assert a == b
+    verdict, observed = a["I-records"][:2]
+    assert verdict == AGREES and "El Centro `edf` = `lrb`, suite mean `edf` = `lrb`, best on 8 of 8" in observed
+    assert "lowest `edf` = `lrb` 0.20" in a["I-rfbi-best"][1]
+    assert "next `edf` = `lrb` 0.050 m" in a["I-residual"][1]
+    rows = iso.comparison_rows(table(pair(sign * 1e-11)), None)
+    assert [r[2] for r in rows if r[1] == "`rotor-rfbi-structure`"][:2] == ["`edf`", "`lrb`"]  # by name
+    # a difference the solver resolves is a ranking: the EDF 1e-4 above the LRB everywhere
+    apart = {"isolators": table(pair(1e-4)), "isolators-suite": suite([table(pair(-1e-4))] * 3 + [table(pair(1e-4))] * 5)}
+    f = iso.record_independent(apart["isolators"], apart["isolators-suite"])
+    assert "El Centro `lrb`, suite mean `lrb`, best on 5 of 8" in f.computed and f.verdict == DISAGREES
+    assert f.note == ""  # nothing tied: nothing said
+    tied = iso.record_independent(table(pair(1e-11)), suite([table(pair(-1e-11))] * 3 + [table(pair(1e-11))] * 5))
+    assert tied.note.startswith("Tied to round-off") and "El Centro `rotor-rfbi-structure`: `edf` = `lrb`, 1e-11 apart" in tied.note
+    assert "on 24 (record, configuration) pairs of the suite" in tied.note
+

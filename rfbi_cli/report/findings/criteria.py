@@ -44,6 +44,8 @@ TREND = 0.8            # |Spearman rho| of a systematic trend
 NO_TREND = 0.5         # |rho| below this: no systematic trend
 CONSIDERABLE = 0.8     # isolated/fixed at most this: considerably lower (20% or more)
 MATERIAL = 0.05        # the smallest relative change that counts as "raises", "lowers", "exceeds"
+ROUND_OFF = 1e-6       # values this close (relative) are one result: round-off, not a ranking
+                       # (added 2026-12-24, after the data: see report/findings/isolators.py)
 INSIGNIFICANT = 0.10   # a change of at most 10%: no significant effect
 FLAT_SPREAD = 0.25     # (max - min)/median at most this: a flat curve
 IN_GENERAL = 0.6       # "in general": at 60% or more of the periods
@@ -248,8 +250,10 @@ _ISOLATORS = [
                      "pair; partly in some; disagrees in none.", min_effect=MATERIAL),
     _c("I-records", "per isolated configuration, the best type (the lowest median ratio over T_s) on El Centro, on "
                     "the suite's mean and on each record of the suite; holds when El Centro's best is the mean's and "
-                    f"the mean's best is the best on at least {100 * MOST_RECORDS:.0f}% of the records. Agrees in "
-                    "every configuration; partly in some; disagrees in none; not computed without the suite study."),
+                    f"the mean's best is the best on at least {100 * MOST_RECORDS:.0f}% of the records. Types whose "
+                    f"medians agree within {ROUND_OFF:g} (relative) are one result and all count as best (an EDF whose plate "
+                    "never slides is the LRB to round-off). Agrees in every configuration; partly in some; "
+                    "disagrees in none; not computed without the suite study."),
 ]
 #: Kept apart from :data:`CRITERIA` (the paper's findings): the comparison is reported in its own section.
 COMPARISON_CRITERIA: dict[str, Criterion] = {c.key: c for c in _ISOLATORS}

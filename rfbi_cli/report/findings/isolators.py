@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from .base import AGREES, DISAGREES, FIXED, ISOLATED, MISSING, PARTLY, PEAK, TS, Finding, all_some_none
-from .criteria import HALF_RECORDS, MATERIAL, MOST_RECORDS
+from .criteria import HALF_RECORDS, MATERIAL, MOST_RECORDS, ROUND_OFF
 
 TYPE = "isolators.machine.type"
 #: The types whose isolators slide on friction, and those that carry the load on rubber.
@@ -45,6 +45,14 @@ SOURCE = "isolator comparison (issue 16), not a claim of the paper"
 #: In the report's table, a type within 1% of the lowest ratio at a T_s counts as lowest there too
 #: (a presentation choice: an EDF whose plate does not slide is the LRB to round-off).
 TIED = 0.01
+# ROUND_OFF (criteria): two types whose medians agree within it (relative) are one result, not
+# a ranking. An EDF whose plate never slides is the LRB of its elastomer to round-off (their
+# median ratios 1e-12 to 5e-11 apart on El Centro and on most records), and which of the two
+# came out lower changed with the machine's arithmetic (an Intel Xeon, 2026-12-15, and an
+# AMD EPYC, 2026-12-24), and with it the verdict of I-records (disagrees, then partly). The
+# solver's peaks are within 1.5e-9 of a converged reference (docs/performance.md): 1e-6 is
+# far above the round-off and far below a difference the tool resolves. Added after the
+# tables were read, for that reason only; the criteria's thresholds are as they were.
 
 
 def measures(frame: pd.DataFrame) -> pd.DataFrame:
@@ -104,9 +112,43 @@ def tables_of(isolators: pd.DataFrame | None, suite: pd.DataFrame | None) -> dic
     return out
 
 
-def best_type(by_type: Mapping[str, Mapping[str, float]]) -> str:
-    """The type with the lowest median ratio."""
-    return min(by_type, key=lambda t: by_type[t]["median_ratio"])
+def extreme(values: Mapping[str, float], largest: bool = False) -> tuple[str, ...]:
+    """The keys of the lowest value (the largest with ``largest``) and of every value within
+    :data:`ROUND_OFF` of it (relative), by name: a tie to round-off is not decided by it.
+
+    Examples
+    --------
+    >>> extreme({"lrb": 0.1452729403745, "edf": 0.1452729403673, "rfbi": 0.72})
+    ('edf', 'lrb')
+    >>> extreme({"lrb": 0.1, "edf": 0.2}, largest=True)
+    ('edf',)
+    """
+    sign = -1.0 if largest else 1.0
+    low = min(sign * v for v in values.values())
+    return tuple(sorted(k for k, v in values.items() if sign * v <= low + ROUND_OFF * abs(low)))
+
+
+def ranked(values: Mapping[str, float]) -> list[str]:
+    """The keys from the lowest value up, each group of values tied to round-off (within
+    :data:`ROUND_OFF` of the group's lowest) by name."""
+    out: list[str] = []
+    rest = dict(values)
+    while rest:
+        group = extreme(rest)
+        out += group
+        for k in group:
+            del rest[k]
+    return out
+
+
+def best_types(by_type: Mapping[str, Mapping[str, float]]) -> tuple[str, ...]:
+    """The types with the lowest median ratio (more than one where they tie to round-off)."""
+    return extreme({t: v["median_ratio"] for t, v in by_type.items()})
+
+
+def _names(types: Sequence[str]) -> str:
+    """``a`` or ``a` = `b`` (in backticks): the types of one result."""
+    return " = ".join(f"`{t}`" for t in types)
 
 
 def _judged(key: str, claim: str, isolators: pd.DataFrame | None, suite: pd.DataFrame | None):
@@ -133,10 +175,11 @@ def rfbi_best(isolators: pd.DataFrame | None, suite: pd.DataFrame | None = None)
     for name, conf, by_type in _pairs(judged):
         if "rfbi" not in by_type:
             continue
-        low = by_type[best_type(by_type)]["median_ratio"]
+        best = best_types(by_type)
+        low = by_type[best[0]]["median_ratio"]
         r = by_type["rfbi"]["median_ratio"]
         flags.append(r <= (1 + MATERIAL) * low)
-        parts.append(f"{name} `{conf}`: lowest `{best_type(by_type)}` {low:.2f}, `rfbi` {r:.2f}")
+        parts.append(f"{name} `{conf}`: lowest {_names(best)} {low:.2f}, `rfbi` {r:.2f}")
     verdict = all_some_none(flags)
     return Finding(key, SOURCE, claim,
                    "median over T_s of the peak disk acceleration over fixed's: " + "; ".join(parts) + ".",
@@ -185,9 +228,9 @@ def residual_largest(isolators: pd.DataFrame | None, suite: pd.DataFrame | None 
             continue
         pf = by_type["pure_friction"]["median_residual"]
         others = {t: v["median_residual"] for t, v in by_type.items() if t != "pure_friction"}
-        nxt = max(others, key=others.get)
-        flags.append(pf >= (1 + MATERIAL) * others[nxt])
-        parts.append(f"{name} `{conf}`: `pure_friction` {pf:.3f} m, next `{nxt}` {others[nxt]:.3f} m")
+        nxt = extreme(others, largest=True)
+        flags.append(pf >= (1 + MATERIAL) * others[nxt[0]])
+        parts.append(f"{name} `{conf}`: `pure_friction` {pf:.3f} m, next {_names(nxt)} {others[nxt[0]]:.3f} m")
     verdict = all_some_none(flags)
     return Finding(key, SOURCE, claim, "median over T_s of the residual offset: " + "; ".join(parts) + ".", verdict,
                    effect=f"pure friction the largest (by {100 * MATERIAL:.0f}%) in {sum(flags)} of {len(flags)} pairs")
@@ -202,29 +245,42 @@ def record_independent(isolators: pd.DataFrame | None, suite: pd.DataFrame | Non
     ec = summary(measures(isolators))
     mean = summary(suite_mean(suite))
     per = {str(r): summary(measures(g)) for r, g in suite.groupby("record", sort=False)}
-    def near(by_type: Mapping[str, Mapping[str, float]], t: str) -> bool:  # within MATERIAL of the lowest
-        return t in by_type and by_type[t]["median_ratio"] <= (1 + MATERIAL) * by_type[best_type(by_type)]["median_ratio"]
+    def near(by_type: Mapping[str, Mapping[str, float]], types: Sequence[str]) -> bool:  # one within MATERIAL of the lowest
+        low = by_type[best_types(by_type)[0]]["median_ratio"]
+        return any(t in by_type and by_type[t]["median_ratio"] <= (1 + MATERIAL) * low for t in types)
 
-    flags, tied, parts = [], [], []
+    flags, tied, parts, ties = [], [], [], []
+    n_record_ties = 0
     for conf in ISOLATED:
         if conf not in ec or conf not in mean:
             continue
-        best_ec, best_mean = best_type(ec[conf]), best_type(mean[conf])
+        best_ec, best_mean = best_types(ec[conf]), best_types(mean[conf])
         recs = [p[conf] for p in per.values() if conf in p]
-        bests = [best_type(r) for r in recs]
-        share = float(np.mean([b == best_mean for b in bests])) if bests else 0.0
-        flags.append(best_ec == best_mean and share >= MOST_RECORDS)
+        for label, by_type, best in ((ELCENTRO, ec[conf], best_ec), (SUITE_MEAN, mean[conf], best_mean)):
+            if len(best) > 1:
+                v = [by_type[x]["median_ratio"] for x in best]
+                ties.append(f"{label} `{conf}`: {_names(best)}, {(max(v) - min(v)) / min(v):.0e} apart")
+        n_record_ties += sum(len(best_types(r)) > 1 for r in recs)
+        hits = [bool(set(best_types(r)) & set(best_mean)) for r in recs]  # the mean's best among the record's
+        share = float(np.mean(hits)) if hits else 0.0
+        flags.append(bool(set(best_ec) & set(best_mean)) and share >= MOST_RECORDS)
         share_tied = float(np.mean([near(r, best_mean) for r in recs])) if recs else 0.0
         tied.append(near(mean[conf], best_ec) and share_tied >= MOST_RECORDS)
-        parts.append(f"`{conf}`: El Centro `{best_ec}`, suite mean `{best_mean}`, best on "
-                     f"{sum(b == best_mean for b in bests)} of {len(bests)} records (within {100 * MATERIAL:.0f}% of "
+        parts.append(f"`{conf}`: El Centro {_names(best_ec)}, suite mean {_names(best_mean)}, best on "
+                     f"{sum(hits)} of {len(hits)} records (within {100 * MATERIAL:.0f}% of "
                      f"the best on {sum(near(r, best_mean) for r in recs)})")
     verdict = all_some_none(flags)
     secondary = (f"counting a type within {100 * MATERIAL:.0f}% of the lowest median ratio as tied with it (an EDF "
                  "whose plate barely slides is the LRB of its elastomer), it holds in "
                  f"{sum(tied)} of {len(tied)} configurations") if flags else ""
+    note = ""
+    if ties or n_record_ties:
+        note = ("Tied to round-off, one result with every tied type counted as best (the criterion's rule for "
+                f"medians within {ROUND_OFF:g}; the tie used to be decided by round-off, and the verdict with it, "
+                "differently on two machines from tables equal to 1e-11): " + "; ".join(ties)
+                + ("; " if ties else "") + f"and on {n_record_ties} (record, configuration) pairs of the suite.")
     return Finding(key, SOURCE, claim, "the type with the lowest median ratio to fixed over T_s: " + "; ".join(parts) + ".",
-                   verdict, numbers={"records": {r: {c: best_type(p[c]) for c in p} for r, p in per.items()},
+                   verdict, note=note, numbers={"records": {r: {c: list(best_types(p[c])) for c in p} for r, p in per.items()},
                                      "tied": tied},
                    effect=f"holds in {sum(flags)} of {len(flags)} configurations", secondary=secondary)
 
@@ -249,7 +305,7 @@ def comparison_rows(isolators: pd.DataFrame | None, suite: pd.DataFrame | None) 
     rows = []
     for name, conf_map in tables_of(isolators, suite).items():
         for conf, by_type in conf_map.items():
-            for t in sorted(by_type, key=lambda k: by_type[k]["median_ratio"]):
+            for t in ranked({k: v["median_ratio"] for k, v in by_type.items()}):
                 v = by_type[t]
                 where = _ranges(v["best_periods"], v["grid"])
                 rows.append([name, f"`{conf}`", f"`{t}`", f"{v['median_ratio']:.2f} ({v['max_ratio']:.2f})",
