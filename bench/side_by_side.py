@@ -1,6 +1,6 @@
 """Solver cost side by side with another checkout (issue 12: the compiled event path).
 
-    python -m bench.side_by_side --other /work/main [--rounds 3] [--repeats 7] [--out FILE]
+    python -m bench.side_by_side --other ../rfbi-base [--rounds 3] [--repeats 7] [--out FILE]
 
 For each case, a fresh interpreter per checkout and round, the two checkouts alternating
 round by round (this one first, then ``--other``): the case's config, parts and excitation
@@ -111,7 +111,7 @@ def side_by_side(other: Path, rounds: int, repeats: int) -> dict:
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--other", type=Path, required=True, help="the other checkout (e.g. /work/main)")
+    ap.add_argument("--other", type=Path, required=True, help="the other checkout (e.g. ../rfbi-base, a git worktree of the commit to compare with)")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
