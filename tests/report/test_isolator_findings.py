@@ -177,3 +177,46 @@ def test_a_tie_to_round_off_is_one_result_whichever_comes_out_lower(sign):
     assert tied.note.startswith("Tied to round-off") and "El Centro `rotor-rfbi-structure`: `edf` = `lrb`, 1e-11 apart" in tied.note
     assert "on 24 (record, configuration) pairs of the suite" in tied.note
 
+
+
+@pytest.mark.slow
+def test_the_shipped_comparison_reads_the_same_under_round_off(tmp_path):
+    """The whole isolator comparison (studies/isolators.yaml and isolators_suite.yaml, 1824
+    rows) judged again with every peak, slip and residual moved by 1e-10 of itself, up or
+    down at random (three draws): the round-off a machine's arithmetic may give. Every
+    verdict, text and effect stays the same. The tables hold the tie this guards (the EDF
+    and the LRB 1e-12 to 5e-11 apart on El Centro): before ties were one result, which of
+    them came out best followed the draw, and I-records with it."""
+    import numpy as np
+
+    from rfbi_cli.report.collect import _with_constants
+    from rfbi_cli.study.spec import load_study
+    from rfbi_cli.study.store import ResultStore
+    from rfbi_cli.study.sweep import sweep_study
+
+    from ..conftest import ROOT
+
+    tables = {}
+    for name, file in (("isolators", "isolators.yaml"), ("isolators-suite", "isolators_suite.yaml")):
+        study = load_study(ROOT / "studies" / file)
+        out = tmp_path / name
+        assert not sweep_study(study, out, jobs=2, progress=False).interrupted
+        tables[name] = _with_constants(ResultStore(out).read(), study)
+    ec = iso.summary(iso.measures(tables["isolators"]))
+    assert any(len(iso.best_types(by_type)) > 1 for by_type in ec.values())  # the tie is there to be judged
+
+    def judged(frames):
+        return {f.key: (f.verdict, f.computed, f.effect, f.secondary) for f in compute_comparisons(frames)}
+
+    base = judged(tables)
+    columns = ["peak_disk_acc_g", "peak_slip_machine_m", "peak_slip_building_m", "residual_slip_machine_m",
+               "residual_slip_building_m"]
+    for seed in range(3):
+        rng = np.random.default_rng(seed)
+        moved = {}
+        for name, frame in tables.items():
+            frame = frame.copy()
+            for c in columns:
+                frame[c] = frame[c].to_numpy(float) * (1.0 + 1e-10 * rng.choice([-1.0, 1.0], len(frame)))
+            moved[name] = frame
+        assert judged(moved) == base, f"draw {seed}"
