@@ -8,7 +8,7 @@ memory: a kernel loaded from the cache has no module to name its functions), wri
 solves one case again and again::
 
     perf record -e cpu-clock -F 2000 -o perf.data python -m bench.perf_map --seconds 10
-    perf report -i perf.data --time 70%-100% --no-children --sort dso,sym -g none
+    perf report -i perf.data --time 80%-100% --no-children --sort dso,sym -g none
 
 (the first part of the record is the compilation: ``--time`` keeps the loop). Where the
 machine has no hardware counters, ``-e cpu-clock`` samples on the clock; numba's code keeps

@@ -260,8 +260,9 @@ def record_independent(isolators: pd.DataFrame | None, suite: pd.DataFrame | Non
             if len(best) > 1:
                 v = [by_type[x]["median_ratio"] for x in best]
                 ties.append(f"{label} `{conf}`: {_names(best)}, {(max(v) - min(v)) / min(v):.0e} apart")
-        n_record_ties += sum(len(best_types(r)) > 1 for r in recs)
-        hits = [bool(set(best_types(r)) & set(best_mean)) for r in recs]  # the mean's best among the record's
+        rec_bests = [best_types(r) for r in recs]
+        n_record_ties += sum(len(b) > 1 for b in rec_bests)
+        hits = [bool(set(b) & set(best_mean)) for b in rec_bests]  # the mean's best among the record's
         share = float(np.mean(hits)) if hits else 0.0
         flags.append(bool(set(best_ec) & set(best_mean)) and share >= MOST_RECORDS)
         share_tied = float(np.mean([near(r, best_mean) for r in recs])) if recs else 0.0
